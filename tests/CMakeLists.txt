@@ -1,0 +1,35 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+add_library(qdgrasp_catch_main STATIC catch_main.cpp)
+target_link_libraries(qdgrasp_catch_main PUBLIC Catch2::Catch2)
+
+# One test file per header of include/qdgrasp/qd (docs/style.md point 11), plus conformance
+# batteries run on every archive and emitter type.
+add_executable(qdgrasp_test_qd
+  qd/test_rng.cpp
+  qd/test_grid_cells.cpp
+  qd/test_cvt_cells.cpp
+  qd/test_archive.cpp
+  qd/test_archive_conformance.cpp
+  qd/test_replacement.cpp
+  qd/test_selectors.cpp
+  qd/test_variation.cpp
+  qd/test_cma_es.cpp
+  qd/test_emitters.cpp
+  qd/test_scheduler.cpp
+  qd/test_stop_observers.cpp
+  qd/test_algorithms.cpp
+  common/test_error.cpp)
+target_link_libraries(qdgrasp_test_qd PRIVATE qdgrasp::core qdgrasp_catch_main qdgrasp_program_options)
+catch_discover_tests(qdgrasp_test_qd)
+
+# The consumer project builds against the *installed* package (tests/consumer).
+add_test(NAME consumer_of_installed_package
+  COMMAND ${CMAKE_COMMAND}
+    -DQDGRASP_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DQDGRASP_CONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DQDGRASP_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+    -DQDGRASP_CONFIG=$<CONFIG>
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(consumer_of_installed_package PROPERTIES TIMEOUT 600)
