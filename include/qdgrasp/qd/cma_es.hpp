@@ -25,6 +25,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -33,6 +35,35 @@
 #include "qdgrasp/qd/variation.hpp"
 
 namespace qdgrasp::qd {
+
+namespace detail {
+
+/// Eigen's SelfAdjointEigenSolver as scratch space. The solver's size constructor leaves its
+/// status field uninitialised, so copying an unused solver reads an indeterminate value (UBSan
+/// flags it). Its results are copied out after every compute(), so a copy of the owner only
+/// needs a fresh solver of the same size.
+class ScratchEigenSolver {
+ public:
+  using Solver = Eigen::SelfAdjointEigenSolver<Matrix>;
+  explicit ScratchEigenSolver(Eigen::Index n = 0) : n_(n), solver_(std::make_unique<Solver>(n)) {}
+  ScratchEigenSolver(const ScratchEigenSolver& other) : ScratchEigenSolver(other.n_) {}
+  ScratchEigenSolver& operator=(const ScratchEigenSolver& other) {
+    if (this != &other) *this = ScratchEigenSolver(other.n_);
+    return *this;
+  }
+  ScratchEigenSolver(ScratchEigenSolver&&) noexcept = default;
+  ScratchEigenSolver& operator=(ScratchEigenSolver&&) noexcept = default;
+  ~ScratchEigenSolver() = default;
+
+  Solver& operator*() noexcept { return *solver_; }
+  Solver* operator->() noexcept { return solver_.get(); }
+
+ private:
+  Eigen::Index n_;
+  std::unique_ptr<Solver> solver_;
+};
+
+}  // namespace detail
 
 enum class StepSizeRule {
   SquaredNorm,   // purecma / pyribs (default)
@@ -119,7 +150,7 @@ class CmaEs {
     whitened_.resize(n_);
     inv_sqrt_step_.resize(n_);
     normal_column_.resize(n_);
-    eigen_solver_ = Eigen::SelfAdjointEigenSolver<Matrix>(n_);
+    eigen_solver_ = detail::ScratchEigenSolver(n_);
     strategies_.resize(lambda_ + 1);
     reset(x0);
   }
@@ -222,7 +253,7 @@ class CmaEs {
   /// CMA-ES's own stop tests (qd-reference 2.3): ill-conditioned C, collapsed step, or flat
   /// ranking values (`ranked_values` in rank order, best first).
   [[nodiscard]] bool should_stop(std::span<const double> ranked_values) const {
-    if (condition_number_ > 1e14) return true;
+    if (!(condition_number_ <= 1e14)) return true;  // also catches a failed decomposition
     if (sigma_ * std::sqrt(eigenvalues_.maxCoeff()) < 1e-11) return true;
     if (ranked_values.size() >= 2 &&
         std::abs(ranked_values.front() - ranked_values.back()) < 1e-12) {
@@ -250,9 +281,16 @@ class CmaEs {
       return;
     }
     cov_ = cov_.cwiseMax(cov_.transpose());
-    eigen_solver_.compute(cov_, Eigen::ComputeEigenvectors);
-    eigenvalues_ = eigen_solver_.eigenvalues().cwiseAbs();
-    eigenvectors_ = eigen_solver_.eigenvectors();
+    eigen_solver_->compute(cov_, Eigen::ComputeEigenvectors);
+    if (eigen_solver_->info() != Eigen::Success || !eigen_solver_->eigenvalues().allFinite()) {
+      // A non-finite or non-converged covariance: keep the last usable eigensystem and let the
+      // stop test fire, so the emitter restarts instead of sampling garbage.
+      condition_number_ = std::numeric_limits<double>::infinity();
+      updated_eval_ = evaluations_;
+      return;
+    }
+    eigenvalues_ = eigen_solver_->eigenvalues().cwiseAbs();
+    eigenvectors_ = eigen_solver_->eigenvectors();
     condition_number_ = eigenvalues_.maxCoeff() / eigenvalues_.minCoeff();
     inv_sqrt_eigenvalues_ = eigenvalues_.cwiseSqrt().cwiseInverse();
     transform_ = eigenvectors_ * eigenvalues_.cwiseSqrt().asDiagonal();
@@ -302,7 +340,7 @@ class CmaEs {
   std::size_t updated_eval_ = 0;
   std::size_t eigen_updates_ = 0;
 
-  Eigen::SelfAdjointEigenSolver<Matrix> eigen_solver_;
+  detail::ScratchEigenSolver eigen_solver_;
   std::vector<CmaEsStrategy> strategies_;  // cached per number of parents
   Matrix samples_;
   Matrix normals_;
