@@ -280,7 +280,14 @@ class CmaEs {
     if (static_cast<double>(evaluations_) <= static_cast<double>(updated_eval_) + lazy_gap_evals_) {
       return;
     }
-    cov_ = cov_.cwiseMax(cov_.transpose());
+    // pyribs' symmetrisation C := max(C, C^T), elementwise, in place (no aliasing, no allocation).
+    for (Eigen::Index j = 0; j < n_; ++j) {
+      for (Eigen::Index i = 0; i < j; ++i) {
+        const double m = std::max(cov_(i, j), cov_(j, i));
+        cov_(i, j) = m;
+        cov_(j, i) = m;
+      }
+    }
     eigen_solver_->compute(cov_, Eigen::ComputeEigenvectors);
     if (eigen_solver_->info() != Eigen::Success || !eigen_solver_->eigenvalues().allFinite()) {
       // A non-finite or non-converged covariance: keep the last usable eigensystem and let the
