@@ -5,6 +5,7 @@
 // A benchmark, not a test: it reports figures and asserts nothing.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <string>
@@ -157,48 +158,105 @@ int run_domain(const Settings& s) {
   return 0;
 }
 
-/// Archive insertion throughput: batches of 540 100-D solutions with uniform descriptors over
-/// the 100 x 100 grid and uniform objectives in [0, 100], into a CMA-MAE archive (alpha 0.01,
-/// threshold_min 0) and into a plain elitist archive.
-int run_insert_benchmark(const Settings& s) {
-  const std::size_t batches = 2000;
+/// A recorded stream of insertions: one (solutions, objectives, descriptors) per batch.
+struct InsertStream {
+  std::vector<Matrix> solutions;
+  std::vector<Vector> objectives;
+  std::vector<Matrix> descriptors;
+};
+
+/// The batches a real CMA-MAE run on the LP sphere inserts (what pyribs' per-iteration
+/// breakdown times, qd-reference 3.2), recorded from `iterations` iterations.
+InsertStream record_cma_mae_stream(const Settings& s, std::size_t iterations) {
+  const domains::LinearProjection lp(s.dim, domains::LpFunction::Sphere);
+  const double bound = lp.measure_bound();
+  CmaEsEmitterOptions options;
+  options.cma.sigma0 = 0.5;
+  options.cma.batch_size = s.batch;
+  ArchiveOptions knobs;
+  knobs.learning_rate = s.learning_rate;
+  knobs.threshold_min = s.threshold_min;
+  auto scheduler = make_cma_mae(make_grid(s, bound, knobs), Vector::Zero(s.dim), s.emitters,
+                                options, s.seed);
+  InsertStream stream;
+  EvaluationBatch<NoPayload> evaluated;
+  for (std::size_t it = 0; it < iterations; ++it) {
+    const Matrix& x = scheduler.ask();
+    evaluated.resize(static_cast<std::size_t>(x.cols()), 2);
+    lp(x, evaluated);
+    stream.solutions.push_back(x);
+    stream.objectives.push_back(evaluated.objectives);
+    stream.descriptors.push_back(evaluated.descriptors);
+    scheduler.tell(evaluated);
+  }
+  return stream;
+}
+
+/// Uniform descriptors over the grid and uniform objectives in [0, 100] (a harsh case for the
+/// CMA-MAE archive: most candidates pass the low thresholds and are copied in).
+InsertStream uniform_stream(const Settings& s, std::size_t batches) {
   const auto batch = static_cast<Eigen::Index>(s.emitters * s.batch);
-  const double bound = 256.0;
   Rng rng = Rng::stream(s.seed, "insert-benchmark");
   Matrix solutions(s.dim, batch);
   for (Eigen::Index i = 0; i < solutions.size(); ++i) solutions.data()[i] = rng.normal();
-  std::vector<Vector> objectives(batches, Vector(batch));
-  std::vector<Matrix> descriptors(batches, Matrix(2, batch));
+  InsertStream stream;
   for (std::size_t b = 0; b < batches; ++b) {
+    Vector objectives(batch);
+    Matrix descriptors(2, batch);
     for (Eigen::Index j = 0; j < batch; ++j) {
-      objectives[b][j] = rng.uniform(0.0, 100.0);
-      descriptors[b](0, j) = rng.uniform(-bound, bound);
-      descriptors[b](1, j) = rng.uniform(-bound, bound);
+      objectives[j] = rng.uniform(0.0, 100.0);
+      descriptors(0, j) = rng.uniform(-256.0, 256.0);
+      descriptors(1, j) = rng.uniform(-256.0, 256.0);
     }
+    stream.solutions.push_back(solutions);
+    stream.objectives.push_back(std::move(objectives));
+    stream.descriptors.push_back(std::move(descriptors));
   }
+  return stream;
+}
+
+/// Replays a stream into fresh archives (CMA-MAE knobs, then plain elitist), 5 rounds each;
+/// prints the median insertion rate. Only the add_batch calls are timed.
+void replay(const Settings& s, const char* workload, const InsertStream& stream) {
   for (const bool mae : {true, false}) {
     ArchiveOptions knobs;
     if (mae) {
       knobs.learning_rate = s.learning_rate;
       knobs.threshold_min = s.threshold_min;
     }
-    GridArchive<> archive = make_grid(s, bound, knobs);
-    AddResults results;
-    std::size_t inserted = 0;
-    const double cpu0 = cpu_seconds();
-    for (std::size_t b = 0; b < batches; ++b) {
-      archive.add_batch(solutions, objectives[b], descriptors[b], {}, results);
-      for (AddStatus st : results.statuses) inserted += qdgrasp::qd::inserted(st) ? 1 : 0;
+    std::vector<double> rates;
+    std::size_t accepted = 0;
+    double total = 0.0;
+    for (int round = 0; round < 5; ++round) {
+      GridArchive<> archive = make_grid(s, 256.0, knobs);
+      AddResults results;
+      accepted = 0;
+      total = 0.0;
+      double seconds = 0.0;
+      for (std::size_t b = 0; b < stream.solutions.size(); ++b) {
+        const double cpu0 = cpu_seconds();
+        archive.add_batch(stream.solutions[b], stream.objectives[b], stream.descriptors[b], {}, results);
+        seconds += cpu_seconds() - cpu0;
+        for (AddStatus st : results.statuses) accepted += qdgrasp::qd::inserted(st) ? 1 : 0;
+        total += static_cast<double>(results.size());
+      }
+      rates.push_back(total / seconds);
     }
-    const double cpu = cpu_seconds() - cpu0;
-    const double total = static_cast<double>(batches) * static_cast<double>(batch);
+    std::sort(rates.begin(), rates.end());
     std::printf(
-        "{\"mode\": \"insert\", \"archive\": \"%s\", \"batch\": %lld, \"solution_dim\": %lld, "
-        "\"solutions\": %.0f, \"accepted\": %zu, \"cpu_seconds\": %.4f, \"inserts_per_second\": "
-        "%.0f}\n",
-        mae ? "cma_mae" : "elitist", static_cast<long long>(batch), static_cast<long long>(s.dim),
-        total, inserted, cpu, total / cpu);
+        "{\"mode\": \"insert\", \"workload\": \"%s\", \"archive\": \"%s\", \"batch\": %zu, "
+        "\"solution_dim\": %lld, \"solutions\": %.0f, \"accepted_fraction\": %.4f, "
+        "\"inserts_per_second\": %.0f, \"min\": %.0f, \"max\": %.0f}\n",
+        workload, mae ? "cma_mae" : "elitist", s.emitters * s.batch, static_cast<long long>(s.dim),
+        total, static_cast<double>(accepted) / total, rates[2], rates.front(), rates.back());
   }
+}
+
+/// Archive insertion throughput (qd-reference 3.2: pyribs inserts 0.82-1.0 M solutions/s into
+/// the CMA-MAE archive and 1.6-1.8 M/s into the elitist one during a CMA-MAE run).
+int run_insert_benchmark(const Settings& s) {
+  replay(s, "cma_mae_run", record_cma_mae_stream(s, 500));
+  replay(s, "uniform", uniform_stream(s, 500));
   return 0;
 }
 
@@ -219,7 +277,7 @@ int main(int argc, char** argv) {
   app.add_option("--learning-rate", s.learning_rate, "CMA-MAE archive learning rate alpha")->capture_default_str();
   app.add_option("--threshold-min", s.threshold_min, "CMA-MAE threshold floor")->capture_default_str();
   app.add_option("--report-every", s.report_every, "print progress to stderr every k iterations");
-  app.add_flag("--insert-benchmark", insert, "measure archive insertion instead");
+  app.add_flag("--insert-benchmark", insert, "measure archive insertion (a recorded CMA-MAE stream and a uniform stream) instead");
   CLI11_PARSE(app, argc, argv);
   try {
     return insert ? run_insert_benchmark(s) : run_domain(s);
