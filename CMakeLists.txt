@@ -41,6 +41,15 @@ target_include_directories(qdgrasp_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(qdgrasp_core INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+if(QDGRASP_NATIVE_ARCH)
+  # Eigen sizes its alignment (fixed-size members, heap blocks) by the SIMD width of the
+  # compiling flags, so every translation unit that sees qdgrasp types must use the same -march:
+  # the flag travels with qdgrasp::core, to the compiled components and to consumers of the
+  # installed package alike. (A 16-byte compromise was tried and rejected: with 16-byte heap
+  # blocks under AVX-512, Eigen's reductions peel by the actual address, and runs stop being
+  # reproducible.)
+  target_compile_options(qdgrasp_core INTERFACE -march=native)
+endif()
 
 # ---- compiled back-ends (Bullet, FCL, assimp, urdfdom, HDF5) land in src/ ---------------------
 add_subdirectory(src)

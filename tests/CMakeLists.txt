@@ -24,6 +24,22 @@ add_executable(qdgrasp_test_qd
 target_link_libraries(qdgrasp_test_qd PRIVATE qdgrasp::core qdgrasp_catch_main qdgrasp_program_options)
 catch_discover_tests(qdgrasp_test_qd)
 
+# Geometry layer: meshes, objects, samples, ray casts (links the compiled qdgrasp::geometry).
+add_executable(qdgrasp_test_geometry
+  geometry/test_triangle_mesh.cpp
+  geometry/test_mesh_io.cpp
+  geometry/test_object_model.cpp
+  geometry/test_builtin_objects.cpp
+  geometry/test_surface_samples.cpp
+  geometry/test_ray_cast.cpp
+  geometry/test_shared_assets.cpp)
+target_link_libraries(qdgrasp_test_geometry PRIVATE qdgrasp::geometry qdgrasp_catch_main qdgrasp_program_options)
+# Tests may use ../shared/assets through a path ($QDGRASP_ASSETS overrides); they skip cleanly
+# when it is absent. Never copied into the repository.
+target_compile_definitions(qdgrasp_test_geometry PRIVATE
+  QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
+catch_discover_tests(qdgrasp_test_geometry)
+
 # The consumer project builds against the *installed* package (tests/consumer).
 add_test(NAME consumer_of_installed_package
   COMMAND ${CMAKE_COMMAND}

@@ -9,62 +9,17 @@
 // so copies of a CvtCells share them and concurrent index_of() calls are safe.
 #pragma once
 
-#include <nanoflann.hpp>
-
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <memory>
 
+#include "qdgrasp/common/nearest.hpp"
 #include "qdgrasp/qd/rng.hpp"
 #include "qdgrasp/qd/types.hpp"
 
 namespace qdgrasp::qd {
 
-namespace detail {
-
-/// nanoflann dataset adaptor over the columns of a matrix (one point per column).
-struct ColumnPoints {
-  const Matrix* points = nullptr;
-  [[nodiscard]] std::size_t kdtree_get_point_count() const {
-    return static_cast<std::size_t>(points->cols());
-  }
-  [[nodiscard]] double kdtree_get_pt(std::size_t index, std::size_t dim) const {
-    return (*points)(static_cast<Eigen::Index>(dim), static_cast<Eigen::Index>(index));
-  }
-  template <typename Box>
-  bool kdtree_get_bbox(Box& /*unused*/) const {
-    return false;
-  }
-};
-
-using ColumnKdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ColumnPoints>,
-                                        ColumnPoints, -1, std::uint32_t>;
-
-/// A point set with its KD-tree; the tree refers to `points`, so the two live together.
-struct NearestIndex {
-  Matrix points;
-  ColumnPoints adaptor;
-  std::unique_ptr<ColumnKdTree> tree;
-
-  explicit NearestIndex(Matrix pts) : points(std::move(pts)) {
-    adaptor.points = &points;
-    tree = std::make_unique<ColumnKdTree>(static_cast<int>(points.rows()), adaptor,
-                                          nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  }
-  NearestIndex(const NearestIndex&) = delete;
-  NearestIndex& operator=(const NearestIndex&) = delete;
-
-  [[nodiscard]] std::size_t nearest(const double* query) const {
-    std::uint32_t index = 0;
-    double distance_sq = 0.0;
-    tree->knnSearch(query, 1, &index, &distance_sq);
-    return index;
-  }
-};
-
-}  // namespace detail
 
 /// Options of the k-means construction of CVT centroids (pyribs CVTArchive defaults where it has
 /// them: 100,000 samples).
@@ -85,7 +40,7 @@ class CvtCells {
     QDGRASP_THROW_UNLESS(centroids.cols() > 0, "CvtCells: need at least one centroid, got 0");
     QDGRASP_THROW_UNLESS(centroids.rows() > 0, "CvtCells: centroid dimension must be > 0");
     detail::require_finite(centroids, "CvtCells: centroids");
-    index_ = std::make_shared<const detail::NearestIndex>(std::move(centroids));
+    index_ = std::make_shared<const NearestIndex>(std::move(centroids));
   }
 
   /// Centroids by k-means over `options.samples` uniform samples of [lower, upper]: the first
@@ -115,7 +70,7 @@ class CvtCells {
     Matrix sums(dim, static_cast<Eigen::Index>(cells));
     std::vector<std::size_t> counts(cells);
     for (std::size_t it = 0; it < options.iterations; ++it) {
-      const detail::NearestIndex index(centroids);
+      const NearestIndex index(centroids);
       sums.setZero();
       std::fill(counts.begin(), counts.end(), 0);
       for (Eigen::Index j = 0; j < n_samples; ++j) {
@@ -151,7 +106,7 @@ class CvtCells {
   }
 
  private:
-  std::shared_ptr<const detail::NearestIndex> index_;
+  std::shared_ptr<const NearestIndex> index_;
 };
 
 }  // namespace qdgrasp::qd

@@ -1,0 +1,105 @@
+// qdgrasp/geometry/object_model.hpp: the object to grasp, as every later stage sees it.
+//
+// Frames (protocol 3.2): the *mesh frame* is the frame of the mesh file / object URDF link; the
+// *COM frame* is the simulation frame, the mesh frame translated so that the centre of mass is
+// the origin (identity orientation): p_com = p_mesh - com_in_mesh. Meshes and samples here are
+// stored in the COM frame; convert() is the one conversion function for points and poses.
+//
+// Immutable after loading; share it by const reference or shared_ptr<const ObjectModel> between
+// threads.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "qdgrasp/geometry/triangle_mesh.hpp"
+
+namespace qdgrasp::geometry {
+
+enum class Frame { Mesh, Com };
+
+/// Where the convex collision parts came from.
+enum class CollisionSource {
+  ConvexDecompositionFile,  // the o/g groups of a V-HACD OBJ (or any multi-part file)
+  SinglePartFile,           // a file with one part, used as one convex part
+  Procedural,               // a built-in model's own convex pieces
+};
+
+[[nodiscard]] inline const char* to_string(CollisionSource s) {
+  switch (s) {
+    case CollisionSource::ConvexDecompositionFile: return "convex decomposition file";
+    case CollisionSource::SinglePartFile: return "single-part file";
+    case CollisionSource::Procedural: return "procedural convex pieces";
+  }
+  return "?";
+}
+
+struct ObjectModel {
+  std::string name;
+  std::string source;  // URDF or mesh file, or builtin:<name>
+  TriangleMesh visual;                       // COM frame; surface samples come from it
+  std::vector<TriangleMesh> collision_parts;  // COM frame; each one closed convex part
+  CollisionSource collision_source = CollisionSource::SinglePartFile;
+  double mass = 0.0;                          // kg
+  Vector3 com_in_mesh = Vector3::Zero();      // centre of mass in the mesh frame
+  std::size_t degenerate_triangles = 0;       // dropped while loading
+  std::vector<std::string> warnings;          // e.g. "not closed: COM from the box centre"
+
+  /// Transform taking `from`-frame coordinates to `to`-frame coordinates.
+  [[nodiscard]] Isometry3 frame_transform(Frame from, Frame to) const {
+    Isometry3 t = Isometry3::Identity();
+    if (from == to) return t;
+    t.translation() = from == Frame::Mesh ? Vector3(-com_in_mesh) : com_in_mesh;
+    return t;
+  }
+  /// The one conversion function: a pose (or, via .translation(), a point) from one frame to
+  /// the other. Orientation is unchanged because the two frames differ by a translation only.
+  [[nodiscard]] Isometry3 convert(const Isometry3& pose, Frame from, Frame to) const {
+    return frame_transform(from, to) * pose;
+  }
+  [[nodiscard]] Vector3 convert_point(const Vector3& p, Frame from, Frame to) const {
+    return frame_transform(from, to) * p;
+  }
+
+  /// Box of the visual mesh in the requested frame. The contact-point finder uses the COM-frame
+  /// box, where the object actually sits (fixes protocol 14.5).
+  [[nodiscard]] Aabb visual_bounds(Frame frame = Frame::Com) const {
+    const Aabb com_box = visual.bounds();
+    return frame == Frame::Com ? com_box : com_box.translated(com_in_mesh);
+  }
+  [[nodiscard]] Aabb collision_bounds(Frame frame = Frame::Com) const {
+    Aabb box;
+    for (const auto& part : collision_parts) box.extend(part.bounds());
+    return frame == Frame::Com ? box : box.translated(com_in_mesh);
+  }
+
+  /// Checks the invariants every consumer relies on; throws naming `source`.
+  void validate() const {
+    visual.validate(source + " (visual)");
+    QDGRASP_THROW_UNLESS(!collision_parts.empty(), source, ": no collision parts");
+    for (std::size_t i = 0; i < collision_parts.size(); ++i) {
+      collision_parts[i].validate(source + " (collision part " + std::to_string(i) + ")");
+    }
+    QDGRASP_THROW_UNLESS(std::isfinite(mass) && mass > 0.0, source, ": mass must be > 0, got ", mass);
+    QDGRASP_THROW_UNLESS(com_in_mesh.allFinite(), source, ": centre of mass is not finite");
+  }
+};
+
+/// Options for load_object.
+struct ObjectLoadOptions {
+  /// Mass for a bare mesh (an object URDF brings its own); must be > 0 then.
+  double mass = 0.0;
+  /// Mesh scale for a bare mesh.
+  Vector3 scale = Vector3::Ones();
+  /// For a bare mesh: a separate collision file (e.g. a V-HACD OBJ); empty = the visual file.
+  std::string collision_file;
+};
+
+/// Loads an object from a YCB-style object URDF (visual mesh, collision mesh, mass, inertial
+/// origin) or from a bare mesh plus mass. For a bare mesh the centre of mass is the volume
+/// centroid when the visual mesh is closed, else the box centre (with a warning). Throws
+/// qdgrasp::Error naming the file, the field and the value on bad input.
+[[nodiscard]] ObjectModel load_object(const std::string& path, const ObjectLoadOptions& options = {});
+
+}  // namespace qdgrasp::geometry

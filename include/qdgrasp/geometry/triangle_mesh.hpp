@@ -1,0 +1,223 @@
+// qdgrasp/geometry/triangle_mesh.hpp: indexed triangle meshes and their measures (bounding box,
+// area, volume, centre of mass, closedness), the common currency of objects and hands.
+//
+// Conventions: metres; vertices one per column; triangles one per column, counter-clockwise
+// seen from outside, so the winding normal points outwards on a well-formed closed mesh.
+// A TriangleMesh is a value type; loaded meshes are immutable and shared by const reference.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <span>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "qdgrasp/common/error.hpp"
+
+namespace qdgrasp::geometry {
+
+using Vector3 = Eigen::Vector3d;
+using Isometry3 = Eigen::Isometry3d;
+
+/// Axis-aligned bounding box; empty() until a point is added.
+struct Aabb {
+  Vector3 min = Vector3::Constant(std::numeric_limits<double>::infinity());
+  Vector3 max = Vector3::Constant(-std::numeric_limits<double>::infinity());
+
+  [[nodiscard]] bool empty() const noexcept { return (min.array() > max.array()).any(); }
+  void extend(const Vector3& p) noexcept {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  void extend(const Aabb& other) noexcept {
+    min = min.cwiseMin(other.min);
+    max = max.cwiseMax(other.max);
+  }
+  [[nodiscard]] Vector3 center() const noexcept { return 0.5 * (min + max); }
+  [[nodiscard]] Vector3 extent() const noexcept { return max - min; }
+  /// The true box diagonal |max - min| (not the seed's sqrt(|max|^2 + |min|^2), protocol 14.7).
+  [[nodiscard]] double diagonal() const noexcept { return extent().norm(); }
+  [[nodiscard]] bool contains(const Vector3& p, double tolerance = 0.0) const noexcept {
+    return (p.array() >= min.array() - tolerance).all() && (p.array() <= max.array() + tolerance).all();
+  }
+  [[nodiscard]] Aabb translated(const Vector3& offset) const noexcept { return {min + offset, max + offset}; }
+};
+
+struct TriangleMesh {
+  Eigen::Matrix3Xd vertices;
+  Eigen::Matrix3Xi triangles;
+
+  [[nodiscard]] std::size_t vertex_count() const noexcept {
+    return static_cast<std::size_t>(vertices.cols());
+  }
+  [[nodiscard]] std::size_t triangle_count() const noexcept {
+    return static_cast<std::size_t>(triangles.cols());
+  }
+  [[nodiscard]] bool empty() const noexcept { return triangles.cols() == 0; }
+
+  [[nodiscard]] Vector3 corner(Eigen::Index triangle, int k) const {
+    return vertices.col(triangles(k, triangle));
+  }
+
+  [[nodiscard]] Aabb bounds() const {
+    Aabb box;
+    for (Eigen::Index i = 0; i < vertices.cols(); ++i) box.extend(Vector3(vertices.col(i)));
+    return box;
+  }
+
+  /// Unnormalised winding normal (length = twice the area).
+  [[nodiscard]] Vector3 triangle_cross(Eigen::Index t) const {
+    const Vector3 a = corner(t, 0);
+    return (corner(t, 1) - a).cross(corner(t, 2) - a);
+  }
+  /// Unit winding normal, or zero for a degenerate triangle.
+  [[nodiscard]] Vector3 triangle_normal(Eigen::Index t) const {
+    const Vector3 c = triangle_cross(t);
+    const double n = c.norm();
+    return n > 0.0 ? Vector3(c / n) : Vector3::Zero();
+  }
+  [[nodiscard]] double triangle_area(Eigen::Index t) const { return 0.5 * triangle_cross(t).norm(); }
+
+  [[nodiscard]] double surface_area() const {
+    double area = 0.0;
+    for (Eigen::Index t = 0; t < triangles.cols(); ++t) area += triangle_area(t);
+    return area;
+  }
+
+  /// Signed volume by the divergence theorem; positive for a closed outward-wound mesh.
+  [[nodiscard]] double signed_volume() const {
+    double six_v = 0.0;
+    for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+      six_v += corner(t, 0).dot(corner(t, 1).cross(corner(t, 2)));
+    }
+    return six_v / 6.0;
+  }
+
+  /// Centroid of the enclosed volume (uniform density); meaningful for closed meshes.
+  [[nodiscard]] Vector3 volume_centroid() const {
+    double six_v = 0.0;
+    Vector3 moment = Vector3::Zero();
+    for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+      const Vector3 a = corner(t, 0), b = corner(t, 1), c = corner(t, 2);
+      const double d = a.dot(b.cross(c));
+      six_v += d;
+      moment += d * (a + b + c);
+    }
+    QDGRASP_THROW_UNLESS(std::abs(six_v) > 0.0, "TriangleMesh::volume_centroid: zero volume");
+    return moment / (4.0 * six_v);
+  }
+
+  /// True when every edge is used exactly twice, once in each direction (closed, consistently
+  /// oriented two-manifold). Vertices are compared by index: call weld() first on soups.
+  [[nodiscard]] bool is_closed() const {
+    if (triangles.cols() == 0) return false;
+    std::map<std::pair<int, int>, int> directed;
+    for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+      for (int k = 0; k < 3; ++k) {
+        ++directed[{triangles(k, t), triangles((k + 1) % 3, t)}];
+      }
+    }
+    for (const auto& [edge, count] : directed) {
+      if (count != 1) return false;
+      const auto reverse = directed.find({edge.second, edge.first});
+      if (reverse == directed.end() || reverse->second != 1) return false;
+    }
+    return true;
+  }
+
+  /// Merges vertices with bit-identical positions (STL soups, OBJ seams); returns the number
+  /// of vertices removed.
+  std::size_t weld() {
+    std::map<std::tuple<double, double, double>, int> index_of;
+    std::vector<int> remap(vertex_count());
+    Eigen::Matrix3Xd kept(3, vertices.cols());
+    int next = 0;
+    for (Eigen::Index i = 0; i < vertices.cols(); ++i) {
+      const auto key = std::make_tuple(vertices(0, i), vertices(1, i), vertices(2, i));
+      const auto [it, inserted] = index_of.try_emplace(key, next);
+      if (inserted) kept.col(next++) = vertices.col(i);
+      remap[static_cast<std::size_t>(i)] = it->second;
+    }
+    const std::size_t removed = vertex_count() - static_cast<std::size_t>(next);
+    vertices = kept.leftCols(next);
+    for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+      for (int k = 0; k < 3; ++k) triangles(k, t) = remap[static_cast<std::size_t>(triangles(k, t))];
+    }
+    return removed;
+  }
+
+  /// Drops triangles with a repeated vertex index or zero area; returns how many.
+  std::size_t remove_degenerate_triangles() {
+    Eigen::Index kept = 0;
+    for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+      const auto a = triangles(0, t), b = triangles(1, t), c = triangles(2, t);
+      if (a == b || b == c || a == c || !(triangle_cross(t).squaredNorm() > 0.0)) continue;
+      triangles.col(kept++) = triangles.col(t);
+    }
+    const auto removed = static_cast<std::size_t>(triangles.cols() - kept);
+    triangles.conservativeResize(3, kept);
+    return removed;
+  }
+
+  /// True when no vertex lies more than `tolerance` outside the plane of any non-degenerate
+  /// triangle (a closed convex hull passes; V-HACD parts violate by at most 0.3 micrometres).
+  [[nodiscard]] bool is_convex(double tolerance = 1e-6) const {
+    for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+      const Vector3 n = triangle_normal(t);
+      if (n.isZero()) continue;
+      const double offset = n.dot(corner(t, 0));
+      for (Eigen::Index v = 0; v < vertices.cols(); ++v) {
+        if (n.dot(vertices.col(v)) - offset > tolerance) return false;
+      }
+    }
+    return true;
+  }
+
+  void transform(const Isometry3& pose) {
+    vertices = pose * vertices;
+  }
+  [[nodiscard]] TriangleMesh transformed(const Isometry3& pose) const {
+    TriangleMesh copy = *this;
+    copy.transform(pose);
+    return copy;
+  }
+  void flip_orientation() { triangles.row(1).swap(triangles.row(2)); }
+
+  /// Appends another mesh (indices shifted).
+  void append(const TriangleMesh& other) {
+    const Eigen::Index offset = vertices.cols();
+    vertices.conservativeResize(3, offset + other.vertices.cols());
+    vertices.rightCols(other.vertices.cols()) = other.vertices;
+    const Eigen::Index t0 = triangles.cols();
+    triangles.conservativeResize(3, t0 + other.triangles.cols());
+    triangles.rightCols(other.triangles.cols()) =
+        other.triangles.array() + static_cast<int>(offset);
+  }
+  [[nodiscard]] static TriangleMesh merge(std::span<const TriangleMesh> parts) {
+    TriangleMesh all;
+    for (const auto& p : parts) all.append(p);
+    return all;
+  }
+
+  /// Throws naming `source` when the mesh has no triangles, non-finite vertices or indices
+  /// out of range.
+  void validate(const std::string& source) const {
+    QDGRASP_THROW_UNLESS(triangles.cols() > 0, source, ": mesh has no triangles");
+    for (Eigen::Index i = 0; i < vertices.cols(); ++i) {
+      QDGRASP_THROW_UNLESS(vertices.col(i).allFinite(), source, ": vertex ", i,
+                           " is not finite (", vertices(0, i), ", ", vertices(1, i), ", ",
+                           vertices(2, i), ")");
+    }
+    QDGRASP_THROW_UNLESS((triangles.array() >= 0).all() &&
+                             (triangles.array() < static_cast<int>(vertices.cols())).all(),
+                         source, ": triangle indices out of range [0, ", vertices.cols(), ")");
+  }
+};
+
+}  // namespace qdgrasp::geometry

@@ -1,0 +1,149 @@
+// Object loading: YCB-style object URDFs through urdfdom, or bare meshes plus a mass
+// (see include/qdgrasp/geometry/object_model.hpp).
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/geometry/mesh_io.hpp"
+#include "qdgrasp/geometry/object_model.hpp"
+
+namespace qdgrasp::geometry {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_file(const fs::path& file) {
+  QDGRASP_THROW_UNLESS(fs::is_regular_file(file), file.string(), ": file not found");
+  std::ifstream in(file);
+  QDGRASP_THROW_UNLESS(in.good(), file.string(), ": file is not readable");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct MeshRef {
+  fs::path file;
+  Vector3 scale = Vector3::Ones();
+};
+
+MeshRef mesh_of(const urdf::GeometrySharedPtr& geometry, const fs::path& urdf_file,
+                const std::string& field) {
+  QDGRASP_THROW_UNLESS(geometry != nullptr, urdf_file.string(), ": ", field, " has no geometry");
+  QDGRASP_THROW_UNLESS(geometry->type == urdf::Geometry::MESH, urdf_file.string(), ": ", field,
+                       " must be a <mesh> (object URDFs reference mesh files)");
+  const auto& mesh = dynamic_cast<const urdf::Mesh&>(*geometry);
+  const Vector3 scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+  QDGRASP_THROW_UNLESS((scale.array() > 0.0).all(), urdf_file.string(), ": ", field,
+                       " scale must be > 0, got (", scale.x(), ", ", scale.y(), ", ", scale.z(), ")");
+  fs::path file = mesh.filename;
+  QDGRASP_THROW_UNLESS(file.string().rfind("package://", 0) != 0, urdf_file.string(), ": ", field,
+                       " filename '", mesh.filename, "' uses package://, which qdgrasp does not resolve");
+  if (file.is_relative()) file = urdf_file.parent_path() / file;
+  return {file, scale};
+}
+
+bool is_identity(const urdf::Pose& pose) {
+  double r = 0, p = 0, y = 0;
+  pose.rotation.getRPY(r, p, y);
+  return pose.position.x == 0 && pose.position.y == 0 && pose.position.z == 0 && r == 0 && p == 0 && y == 0;
+}
+
+/// Collision parts from a loaded file: several parts = a convex decomposition; one part must
+/// itself be convex (a non-convex single mesh would need a decomposition we do not build yet).
+void set_collision(ObjectModel& object, const LoadedMesh& collision) {
+  object.degenerate_triangles += collision.degenerate_triangles;
+  object.collision_parts = collision.parts;
+  object.collision_source = collision.parts.size() > 1 ? CollisionSource::ConvexDecompositionFile
+                                                       : CollisionSource::SinglePartFile;
+  for (std::size_t i = 0; i < collision.parts.size(); ++i) {
+    QDGRASP_THROW_UNLESS(collision.parts[i].is_convex(1e-5), collision.source, ": collision part ", i,
+                         " ('", collision.part_names[i], "') is not convex; supply a convex "
+                         "decomposition (e.g. a V-HACD OBJ) as the collision mesh");
+  }
+}
+
+void move_to_com(ObjectModel& object) {
+  Isometry3 to_com = object.frame_transform(Frame::Mesh, Frame::Com);
+  object.visual.transform(to_com);
+  for (auto& part : object.collision_parts) part.transform(to_com);
+}
+
+ObjectModel load_object_urdf(const fs::path& file) {
+  const std::string text = read_file(file);
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
+  QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
+  std::vector<urdf::LinkSharedPtr> links;
+  model->getLinks(links);
+  QDGRASP_THROW_UNLESS(links.size() == 1, file.string(), ": an object URDF must have exactly one link, got ",
+                       links.size());
+  const urdf::Link& link = *links.front();
+  const std::string where = "link '" + link.name + "'";
+  QDGRASP_THROW_UNLESS(link.visual != nullptr, file.string(), ": ", where, " has no <visual>");
+  QDGRASP_THROW_UNLESS(link.collision != nullptr, file.string(), ": ", where, " has no <collision>");
+  QDGRASP_THROW_UNLESS(link.inertial != nullptr, file.string(), ": ", where, " has no <inertial>");
+  QDGRASP_THROW_UNLESS(is_identity(link.visual->origin) && is_identity(link.collision->origin),
+                       file.string(), ": ", where,
+                       " visual/collision <origin> must be zero (the mesh frame is the link frame)");
+  ObjectModel object;
+  object.name = model->getName();
+  object.source = file.string();
+  object.mass = link.inertial->mass;
+  QDGRASP_THROW_UNLESS(std::isfinite(object.mass) && object.mass > 0.0, file.string(), ": ", where,
+                       " <inertial><mass value> must be > 0, got ", object.mass);
+  const auto& o = link.inertial->origin.position;
+  object.com_in_mesh = Vector3(o.x, o.y, o.z);
+
+  const MeshRef visual = mesh_of(link.visual->geometry, file, where + " <visual>");
+  const LoadedMesh visual_mesh = load_mesh(visual.file, {visual.scale});
+  object.visual = visual_mesh.merged();
+  object.degenerate_triangles = visual_mesh.degenerate_triangles;
+  const MeshRef collision = mesh_of(link.collision->geometry, file, where + " <collision>");
+  set_collision(object, load_mesh(collision.file, {collision.scale}));
+  move_to_com(object);
+  object.validate();
+  return object;
+}
+
+ObjectModel load_object_mesh(const fs::path& file, const ObjectLoadOptions& options) {
+  QDGRASP_THROW_UNLESS(std::isfinite(options.mass) && options.mass > 0.0, file.string(),
+                       ": a bare mesh needs a mass > 0 (ObjectLoadOptions::mass), got ", options.mass);
+  ObjectModel object;
+  object.name = file.stem().string();
+  object.source = file.string();
+  object.mass = options.mass;
+  const LoadedMesh visual = load_mesh(file, {options.scale});
+  object.visual = visual.merged();
+  object.degenerate_triangles = visual.degenerate_triangles;
+  if (object.visual.is_closed() && std::abs(object.visual.signed_volume()) > 0.0) {
+    if (object.visual.signed_volume() < 0.0) {
+      object.visual.flip_orientation();
+      object.warnings.push_back("visual mesh was wound inwards; flipped");
+    }
+    object.com_in_mesh = object.visual.volume_centroid();
+  } else {
+    object.com_in_mesh = object.visual.bounds().center();
+    object.warnings.push_back("visual mesh is not closed: centre of mass taken at the box centre");
+  }
+  const fs::path collision_file = options.collision_file.empty() ? file : fs::path(options.collision_file);
+  set_collision(object, load_mesh(collision_file, {options.scale}));
+  move_to_com(object);
+  object.validate();
+  return object;
+}
+
+}  // namespace
+
+ObjectModel load_object(const std::string& path, const ObjectLoadOptions& options) {
+  if (path.rfind("builtin:", 0) == 0) return builtin_object(path.substr(8));
+  const fs::path file(path);
+  std::string extension = file.extension().string();
+  for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return extension == ".urdf" ? load_object_urdf(file) : load_object_mesh(file, options);
+}
+
+}  // namespace qdgrasp::geometry

@@ -1,0 +1,119 @@
+#include <catch2/catch.hpp>
+
+#include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/geometry/object_model.hpp"
+#include "test_support.hpp"
+
+using namespace qdgrasp::geometry;
+using qdgrasp::test::ScratchDir;
+
+namespace {
+
+/// Writes a mesh as OBJ, one `o` group per part.
+std::string to_obj(const std::vector<TriangleMesh>& parts) {
+  std::ostringstream out;
+  out.precision(17);
+  int offset = 1;
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    out << "o part_" << p << "\n";
+    for (Eigen::Index v = 0; v < parts[p].vertices.cols(); ++v) {
+      out << "v " << parts[p].vertices(0, v) << " " << parts[p].vertices(1, v) << " " << parts[p].vertices(2, v) << "\n";
+    }
+    for (Eigen::Index t = 0; t < parts[p].triangles.cols(); ++t) {
+      out << "f " << parts[p].triangles(0, t) + offset << " " << parts[p].triangles(1, t) + offset << " "
+          << parts[p].triangles(2, t) + offset << "\n";
+    }
+    offset += static_cast<int>(parts[p].vertices.cols());
+  }
+  return out.str();
+}
+
+std::string object_urdf(const std::string& visual, const std::string& collision, const std::string& mass,
+                        const std::string& origin = "0.01 0.02 0.03") {
+  return "<?xml version=\"1.0\"?>\n<robot name=\"test_box\">\n <link name=\"_box\">\n"
+         "  <inertial><origin xyz=\"" + origin + "\"/><mass value=\"" + mass + "\"/>"
+         "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>\n"
+         "  <visual><origin xyz=\"0 0 0\"/><geometry><mesh filename=\"" + visual + "\"/></geometry></visual>\n"
+         "  <collision><origin xyz=\"0 0 0\"/><geometry><mesh filename=\"" + collision + "\"/></geometry></collision>\n"
+         " </link>\n</robot>\n";
+}
+
+}  // namespace
+
+TEST_CASE("load_object: a YCB-style object URDF", "[geometry][object]") {
+  ScratchDir dir("object");
+  Isometry3 lift = Isometry3::Identity();
+  lift.translation() = Vector3(0.0, 0.0, 0.05);
+  const TriangleMesh box = shapes::box(Vector3(0.02, 0.03, 0.05)).transformed(lift);
+  Isometry3 side = Isometry3::Identity();
+  side.translation() = Vector3(0.0, 0.0, 0.025);
+  const TriangleMesh lower = shapes::box(Vector3(0.02, 0.03, 0.025)).transformed(side);
+  side.translation() = Vector3(0.0, 0.0, 0.075);
+  const TriangleMesh upper = shapes::box(Vector3(0.02, 0.03, 0.025)).transformed(side);
+  dir.write("textured.obj", to_obj({box}));
+  dir.write("textured_vhacd.obj", to_obj({lower, upper}));
+  const auto urdf = dir.write("box.urdf", object_urdf("textured.obj", "textured_vhacd.obj", "0.3"));
+
+  const ObjectModel object = load_object(urdf.string());
+  CHECK(object.name == "test_box");
+  CHECK(object.mass == 0.3);
+  CHECK(object.com_in_mesh.isApprox(Vector3(0.01, 0.02, 0.03)));
+  // assimp reads vertices in single precision: compare to 1e-7 m.
+  const auto near = [](const Vector3& a, const Vector3& b) { return (a - b).cwiseAbs().maxCoeff() < 1e-7; };
+  CHECK(object.collision_parts.size() == 2);
+  CHECK(object.collision_source == CollisionSource::ConvexDecompositionFile);
+  // Stored in the COM frame: p_com = p_mesh - inertial origin (protocol 3.2).
+  CHECK(near(object.visual_bounds(Frame::Com).min, Vector3(-0.03, -0.05, -0.03)));
+  CHECK(near(object.visual_bounds(Frame::Mesh).min, Vector3(-0.02, -0.03, 0.0)));
+  CHECK(near(object.collision_bounds(Frame::Mesh).max, Vector3(0.02, 0.03, 0.1)));
+}
+
+TEST_CASE("load_object: a bare mesh plus mass", "[geometry][object]") {
+  ScratchDir dir("object");
+  Isometry3 pose = Isometry3::Identity();
+  pose.translation() = Vector3(0.1, 0.0, 0.0);
+  const auto closed = dir.write("block.obj", to_obj({shapes::box(Vector3(0.01, 0.02, 0.03)).transformed(pose)}));
+  ObjectLoadOptions options;
+  options.mass = 0.2;
+  const ObjectModel block = load_object(closed.string(), options);
+  CHECK((block.com_in_mesh - Vector3(0.1, 0.0, 0.0)).norm() < 1e-7);  // volume centroid
+  CHECK(block.warnings.empty());
+  CHECK(block.collision_source == CollisionSource::SinglePartFile);
+
+  // An open mesh: COM at the box centre, with a warning.
+  TriangleMesh open = shapes::box(Vector3(0.01, 0.02, 0.03));
+  open.triangles.conservativeResize(3, 10);
+  const auto open_file = dir.write("open.obj", to_obj({open}));
+  const ObjectModel tray = load_object(open_file.string(), options);
+  CHECK(tray.com_in_mesh.norm() < 1e-7);
+  REQUIRE(tray.warnings.size() == 1);
+  CHECK(tray.warnings[0].find("not closed") != std::string::npos);
+
+  // A non-convex single collision mesh is refused rather than simulated as its hull.
+  const ObjectModel mug = builtin_object("mug");
+  const auto mug_file = dir.write("mug.obj", to_obj({mug.visual}));
+  CHECK_THROWS_WITH(load_object(mug_file.string(), options), Catch::Contains("is not convex"));
+}
+
+TEST_CASE("load_object: bad input names the file, the field and the value", "[geometry][object]") {
+  ScratchDir dir("object");
+  dir.write("box.obj", to_obj({shapes::box(Vector3(0.01, 0.01, 0.01))}));
+  CHECK_THROWS_WITH(load_object((dir.path / "nope.urdf").string()), Catch::Contains("nope.urdf: file not found"));
+  const auto broken = dir.write("broken.urdf", "<robot name='x'><link name='a'>");
+  CHECK_THROWS_WITH(load_object(broken.string()), Catch::Contains("broken.urdf: URDF parse error"));
+  const auto zero_mass = dir.write("zero.urdf", object_urdf("box.obj", "box.obj", "0"));
+  CHECK_THROWS_WITH(load_object(zero_mass.string()), Catch::Contains("zero.urdf") && Catch::Contains("mass") &&
+                                                         Catch::Contains("got 0"));
+  const auto missing_mesh = dir.write("missing.urdf", object_urdf("gone.obj", "box.obj", "1"));
+  CHECK_THROWS_WITH(load_object(missing_mesh.string()), Catch::Contains("gone.obj: mesh file not found"));
+  const auto package = dir.write("package.urdf", object_urdf("package://ycb/box.obj", "box.obj", "1"));
+  CHECK_THROWS_WITH(load_object(package.string()), Catch::Contains("package://"));
+  const auto nan_vertex = dir.write("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n");
+  ObjectLoadOptions options;
+  options.mass = 1.0;
+  CHECK_THROWS_AS(load_object(nan_vertex.string(), options), qdgrasp::Error);
+  CHECK_THROWS_WITH(load_object((dir.path / "box.obj").string()), Catch::Contains("needs a mass > 0") &&
+                                                                       Catch::Contains("got 0"));
+  options.scale = Vector3(1, 1, 0);
+  CHECK_THROWS_WITH(load_object((dir.path / "box.obj").string(), options), Catch::Contains("scale must be > 0"));
+}
