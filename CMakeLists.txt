@@ -62,6 +62,7 @@ target_link_libraries(qdgrasp_qdgrasp INTERFACE qdgrasp_core ${QDGRASP_COMPONENT
 
 # ---- install and package --------------------------------------------------------------------
 install(DIRECTORY include/qdgrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/qdgrasp)
 install(TARGETS qdgrasp_core qdgrasp_qdgrasp ${QDGRASP_COMPONENT_TARGETS}
   EXPORT qdgraspTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -3,19 +3,44 @@
 # QDGRASP_COMPONENT_TARGETS so the umbrella target and the install export pick it up.
 # The QD core (include/qdgrasp/qd) is header-only and has no compiled part.
 
+# qdgrasp_add_component(<name> SOURCES ... [PUBLIC ...] [PRIVATE ...]): library qdgrasp_<name>,
+# alias and export name qdgrasp::<name>, warnings on, appended to QDGRASP_COMPONENT_TARGETS.
+function(qdgrasp_add_component name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(qdgrasp_${name} ${ARG_SOURCES})
+  add_library(qdgrasp::${name} ALIAS qdgrasp_${name})
+  set_target_properties(qdgrasp_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(qdgrasp_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  qdgrasp_component_warnings(qdgrasp_${name})
+  set(QDGRASP_COMPONENT_TARGETS ${QDGRASP_COMPONENT_TARGETS} qdgrasp_${name} PARENT_SCOPE)
+endfunction()
+
 # ---- qdgrasp::geometry: mesh loading (assimp), object URDFs (urdfdom), built-in objects -----
 find_package(assimp REQUIRED)
 find_package(urdfdom REQUIRED)
 
-add_library(qdgrasp_geometry
-  geometry/mesh_io.cpp
-  geometry/object_loader.cpp
-  geometry/builtin_objects.cpp)
-add_library(qdgrasp::geometry ALIAS qdgrasp_geometry)
-set_target_properties(qdgrasp_geometry PROPERTIES EXPORT_NAME geometry POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(qdgrasp_geometry
+qdgrasp_add_component(geometry
+  SOURCES geometry/mesh_io.cpp geometry/object_loader.cpp geometry/builtin_objects.cpp
   PUBLIC qdgrasp_core
   PRIVATE assimp::assimp urdfdom::urdfdom_model)
-qdgrasp_component_warnings(qdgrasp_geometry)
 
-set(QDGRASP_COMPONENT_TARGETS qdgrasp_geometry PARENT_SCOPE)
+# ---- qdgrasp::gripper: hand URDFs (urdfdom), description files (yaml-cpp), FK, presets ------
+find_package(yaml-cpp REQUIRED)
+
+qdgrasp_add_component(gripper
+  SOURCES gripper/hand_model.cpp gripper/hand_loader.cpp gripper/gripper_loader.cpp
+  PUBLIC qdgrasp_geometry
+  PRIVATE urdfdom::urdfdom_model yaml-cpp)
+target_compile_definitions(qdgrasp_gripper PRIVATE
+  QDGRASP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  QDGRASP_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/qdgrasp")
+
+# ---- qdgrasp::eval: the evaluator; for now its FCL + libccd overlap pre-check ----------------
+find_package(fcl REQUIRED)
+
+qdgrasp_add_component(eval
+  SOURCES eval/fcl/collision_check.cpp
+  PUBLIC qdgrasp_gripper
+  PRIVATE fcl)
+
+set(QDGRASP_COMPONENT_TARGETS ${QDGRASP_COMPONENT_TARGETS} PARENT_SCOPE)

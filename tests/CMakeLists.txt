@@ -40,6 +40,21 @@ target_compile_definitions(qdgrasp_test_geometry PRIVATE
   QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_geometry)
 
+# Hands: URDF models, FK, description files and presets.
+add_executable(qdgrasp_test_gripper
+  gripper/test_hand_model.cpp
+  gripper/test_gripper.cpp
+  gripper/test_shared_grippers.cpp)
+target_link_libraries(qdgrasp_test_gripper PRIVATE qdgrasp::gripper qdgrasp_catch_main qdgrasp_program_options)
+target_compile_definitions(qdgrasp_test_gripper PRIVATE
+  QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
+catch_discover_tests(qdgrasp_test_gripper)
+
+# Evaluator: the FCL overlap pre-check.
+add_executable(qdgrasp_test_eval eval/test_collision_check.cpp)
+target_link_libraries(qdgrasp_test_eval PRIVATE qdgrasp::eval qdgrasp_catch_main qdgrasp_program_options)
+catch_discover_tests(qdgrasp_test_eval)
+
 # The consumer project builds against the *installed* package (tests/consumer).
 add_test(NAME consumer_of_installed_package
   COMMAND ${CMAKE_COMMAND}

@@ -4,10 +4,9 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/common/text_file.hpp"
 #include "qdgrasp/geometry/mesh_io.hpp"
 #include "qdgrasp/geometry/object_model.hpp"
 
@@ -17,14 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_file(const fs::path& file) {
-  QDGRASP_THROW_UNLESS(fs::is_regular_file(file), file.string(), ": file not found");
-  std::ifstream in(file);
-  QDGRASP_THROW_UNLESS(in.good(), file.string(), ": file is not readable");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 struct MeshRef {
   fs::path file;
@@ -74,7 +65,7 @@ void move_to_com(ObjectModel& object) {
 }
 
 ObjectModel load_object_urdf(const fs::path& file) {
-  const std::string text = read_file(file);
+  const std::string text = read_text_file(file);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
   std::vector<urdf::LinkSharedPtr> links;

@@ -1,0 +1,79 @@
+// qdgrasp/eval/collision_check.hpp: the evaluator's overlap pre-check, hand against object, with
+// FCL + libccd (compiled in src/eval/fcl/).
+//
+// Shapes are those Bullet simulates: URDF boxes, spheres and cylinders exactly, URDF meshes as
+// the convex hull of their vertices (Bullet turns an .stl/.dae into one hull, protocol 2), and
+// the object as its convex parts. A broad phase (FCL's dynamic AABB tree over the object parts)
+// feeds GJK/EPA. Poses are in the object's COM frame (the simulation frame).
+//
+// Model vs workspace: CollisionModel holds the FCL geometries, immutable and shared between
+// threads; CollisionChecker is one thread's workspace (FCL objects with their transforms and the
+// broad-phase tree), built once and reused for every check.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "qdgrasp/geometry/object_model.hpp"
+#include "qdgrasp/gripper/hand_model.hpp"
+
+namespace qdgrasp::eval {
+
+using geometry::Isometry3;
+
+struct CollisionRequest {
+  /// Compute the penetration depth (EPA). Off: only the verdict, faster.
+  bool compute_depth = true;
+  /// Stop at the first colliding link instead of finding the deepest penetration.
+  bool stop_at_first = false;
+};
+
+struct CollisionResult {
+  bool collides = false;
+  double penetration_depth = 0.0;  // deepest found (0 when compute_depth is off)
+  int link = -1;                   // hand link index of the deepest (or first) contact
+  std::string link_name;
+  int object_part = -1;            // object collision part involved
+};
+
+/// Holds a reference to `hand` (for forward kinematics), which must outlive the model; the
+/// object's parts are copied into FCL geometries.
+class CollisionModel {
+ public:
+  CollisionModel(const gripper::HandModel& hand, const geometry::ObjectModel& object);
+  ~CollisionModel();
+  CollisionModel(const CollisionModel&) = delete;
+  CollisionModel& operator=(const CollisionModel&) = delete;
+
+  struct Impl;
+  [[nodiscard]] const Impl& impl() const noexcept { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+class CollisionChecker {
+ public:
+  explicit CollisionChecker(std::shared_ptr<const CollisionModel> model);
+  ~CollisionChecker();
+  CollisionChecker(CollisionChecker&&) noexcept;
+  CollisionChecker& operator=(CollisionChecker&&) noexcept;
+
+  /// Does the hand, with its base at `base_pose` (COM frame) and joints at `q`, overlap the
+  /// object?
+  [[nodiscard]] CollisionResult check(const Isometry3& base_pose, const Eigen::VectorXd& q,
+                                      const CollisionRequest& request = {});
+
+ private:
+  struct Workspace;
+  std::shared_ptr<const CollisionModel> model_;
+  std::unique_ptr<Workspace> workspace_;
+};
+
+/// One-off convenience: builds a model and a checker for a single query (slow; build a
+/// CollisionChecker to check many poses).
+[[nodiscard]] CollisionResult collides(const gripper::HandModel& hand, const Isometry3& base_pose,
+                                       const Eigen::VectorXd& q, const geometry::ObjectModel& object,
+                                       const CollisionRequest& request = {});
+
+}  // namespace qdgrasp::eval

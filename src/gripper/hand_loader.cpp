@@ -1,0 +1,167 @@
+// Hand URDF loading through urdfdom (see include/qdgrasp/gripper/hand_model.hpp).
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <filesystem>
+#include <functional>
+
+#include "qdgrasp/common/text_file.hpp"
+#include "qdgrasp/geometry/mesh_io.hpp"
+#include "qdgrasp/gripper/hand_model.hpp"
+
+namespace qdgrasp::gripper {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Isometry3 to_isometry(const urdf::Pose& pose) {
+  Isometry3 out = Isometry3::Identity();
+  out.translation() = Vector3(pose.position.x, pose.position.y, pose.position.z);
+  double x = 0, y = 0, z = 0, w = 1;
+  pose.rotation.getQuaternion(x, y, z, w);
+  out.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  return out;
+}
+
+Shape to_shape(const urdf::GeometrySharedPtr& geometry, const urdf::Pose& origin, const fs::path& urdf_file,
+               const std::string& where) {
+  QDGRASP_THROW_UNLESS(geometry != nullptr, urdf_file.string(), ": ", where, " has no <geometry>");
+  Shape shape;
+  shape.origin = to_isometry(origin);
+  switch (geometry->type) {
+    case urdf::Geometry::BOX: {
+      const auto& box = dynamic_cast<const urdf::Box&>(*geometry);
+      shape.kind = Shape::Kind::Box;
+      shape.box_size = Vector3(box.dim.x, box.dim.y, box.dim.z);
+      QDGRASP_THROW_UNLESS((shape.box_size.array() > 0.0).all(), urdf_file.string(), ": ", where,
+                           " <box size> must be > 0, got (", box.dim.x, ", ", box.dim.y, ", ", box.dim.z, ")");
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      shape.kind = Shape::Kind::Sphere;
+      shape.radius = dynamic_cast<const urdf::Sphere&>(*geometry).radius;
+      QDGRASP_THROW_UNLESS(shape.radius > 0.0, urdf_file.string(), ": ", where, " <sphere radius> must be > 0, got ",
+                           shape.radius);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cylinder = dynamic_cast<const urdf::Cylinder&>(*geometry);
+      shape.kind = Shape::Kind::Cylinder;
+      shape.radius = cylinder.radius;
+      shape.length = cylinder.length;
+      QDGRASP_THROW_UNLESS(shape.radius > 0.0 && shape.length > 0.0, urdf_file.string(), ": ", where,
+                           " <cylinder> radius and length must be > 0, got ", shape.radius, " and ", shape.length);
+      break;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& mesh = dynamic_cast<const urdf::Mesh&>(*geometry);
+      shape.kind = Shape::Kind::Mesh;
+      const Vector3 scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+      QDGRASP_THROW_UNLESS((scale.array() > 0.0).all(), urdf_file.string(), ": ", where, " <mesh scale> must be > 0, got (",
+                           scale.x(), ", ", scale.y(), ", ", scale.z(), ")");
+      QDGRASP_THROW_UNLESS(mesh.filename.rfind("package://", 0) != 0, urdf_file.string(), ": ", where, " filename '",
+                           mesh.filename, "' uses package://, which qdgrasp does not resolve");
+      fs::path file = mesh.filename;
+      if (file.is_relative()) file = urdf_file.parent_path() / file;
+      shape.file = file.string();
+      shape.mesh = geometry::load_mesh(file, {scale}).merged();
+      break;
+    }
+  }
+  return shape;
+}
+
+JointType to_joint_type(const urdf::Joint& joint, const fs::path& urdf_file) {
+  switch (joint.type) {
+    case urdf::Joint::FIXED: return JointType::Fixed;
+    case urdf::Joint::REVOLUTE: return JointType::Revolute;
+    case urdf::Joint::CONTINUOUS: return JointType::Continuous;
+    case urdf::Joint::PRISMATIC: return JointType::Prismatic;
+    default: break;
+  }
+  throw Error(urdf_file.string() + ": joint '" + joint.name +
+              "' has a type qdgrasp does not support (floating or planar)");
+}
+
+
+}  // namespace
+
+HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& options) {
+  const fs::path file(urdf_path);
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(read_text_file(file));
+  QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
+  const std::string base_name = options.base_link.empty() ? model->getRoot()->name : options.base_link;
+  const urdf::LinkConstSharedPtr base = model->getLink(base_name);
+  QDGRASP_THROW_UNLESS(base != nullptr, file.string(), ": base_link '", base_name, "' is not a link of the URDF");
+
+  HandModel hand;
+  hand.name = model->getName();
+  hand.source = file.string();
+  // Depth-first from the base: parents before children; joint k leads to link k + 1.
+  const std::function<void(const urdf::Link&, int)> visit = [&](const urdf::Link& link, int parent_joint) {
+    Link out;
+    out.name = link.name;
+    out.parent_joint = parent_joint;
+    if (link.inertial) {
+      out.mass = link.inertial->mass;
+      out.inertial_origin = to_isometry(link.inertial->origin);
+    }
+    for (const auto& c : link.collision_array) {
+      out.collision.push_back(to_shape(c->geometry, c->origin, file, "link '" + link.name + "' <collision>"));
+    }
+    if (options.load_visual) {
+      for (const auto& v : link.visual_array) {
+        out.visual.push_back(to_shape(v->geometry, v->origin, file, "link '" + link.name + "' <visual>"));
+      }
+    }
+    const int link_index = static_cast<int>(hand.links.size());
+    hand.links.push_back(std::move(out));
+    for (const auto& child_joint : link.child_joints) {
+      Joint joint;
+      joint.name = child_joint->name;
+      joint.type = to_joint_type(*child_joint, file);
+      joint.parent_link = link_index;
+      joint.origin = to_isometry(child_joint->parent_to_joint_origin_transform);
+      if (joint.movable()) {
+        const Vector3 axis(child_joint->axis.x, child_joint->axis.y, child_joint->axis.z);
+        QDGRASP_THROW_UNLESS(axis.norm() > 0.0, file.string(), ": joint '", joint.name, "' has a zero <axis>");
+        joint.axis = axis.normalized();
+      }
+      if (child_joint->limits) {
+        joint.lower = child_joint->limits->lower;
+        joint.upper = child_joint->limits->upper;
+        joint.effort = child_joint->limits->effort;
+        joint.velocity = child_joint->limits->velocity;
+      }
+      const int joint_index = static_cast<int>(hand.joints.size());
+      hand.joints.push_back(joint);
+      const urdf::LinkConstSharedPtr child = model->getLink(child_joint->child_link_name);
+      hand.joints[static_cast<std::size_t>(joint_index)].child_link = static_cast<int>(hand.links.size());
+      visit(*child, joint_index);
+    }
+  };
+  visit(*base, -1);
+
+  // Joints are pushed in depth-first order, interleaved with their subtrees; restore the
+  // invariant "joint k leads to link k + 1" by construction order of links.
+  std::vector<Joint> ordered(hand.joints.size());
+  for (const Joint& joint : hand.joints) ordered[static_cast<std::size_t>(joint.child_link - 1)] = joint;
+  hand.joints = std::move(ordered);
+  for (std::size_t l = 1; l < hand.links.size(); ++l) hand.links[l].parent_joint = static_cast<int>(l - 1);
+
+  // Mimic tags refer to joints by name; a leader outside the kept subtree is an error.
+  for (auto& joint : hand.joints) {
+    const urdf::JointConstSharedPtr source = model->getJoint(joint.name);
+    if (source && source->mimic) {
+      const int leader = hand.joint_index(source->mimic->joint_name);
+      QDGRASP_THROW_UNLESS(leader >= 0, file.string(), ": joint '", joint.name, "' mimics '", source->mimic->joint_name,
+                           "', which is not below base_link '", base_name, "'");
+      joint.mimic = Mimic{leader, source->mimic->multiplier, source->mimic->offset};
+    }
+  }
+  hand.finalize();
+  return hand;
+}
+
+}  // namespace qdgrasp::gripper

@@ -1,0 +1,112 @@
+#include <catch2/catch.hpp>
+
+#include <numbers>
+
+#include "../geometry/test_support.hpp"
+#include "qdgrasp/gripper/hand_model.hpp"
+
+using namespace qdgrasp::gripper;
+using qdgrasp::test::ScratchDir;
+
+namespace {
+// A planar arm: base -> revolute z (at x = 0.1) -> link a -> continuous z (at x = 0.1) -> link b
+// -> prismatic x (at x = 0.05) -> tip; `mimic` makes joint b follow joint a (x 2, + 0.1).
+const char* kArm = R"(<?xml version="1.0"?>
+<robot name="arm">
+  <link name="world"/>
+  <link name="root"><collision><geometry><box size="0.2 0.02 0.02"/></geometry></collision></link>
+  <link name="a"><collision><origin xyz="0.05 0 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision></link>
+  <link name="b"><collision><geometry><sphere radius="0.02"/></geometry></collision></link>
+  <link name="tip"/>
+  <joint name="virtual" type="prismatic"><parent link="world"/><child link="root"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="ja" type="revolute"><parent link="root"/><child link="a"/><origin xyz="0.1 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="5" velocity="2"/></joint>
+  <joint name="jb" type="continuous"><parent link="a"/><child link="b"/><origin xyz="0.1 0 0"/>
+    <axis xyz="0 0 1"/><mimic joint="ja" multiplier="2" offset="0.1"/></joint>
+  <joint name="jt" type="prismatic"><parent link="b"/><child link="tip"/><origin xyz="0.05 0 0" rpy="0 0 1.5707963267948966"/>
+    <axis xyz="1 0 0"/><limit lower="0.05" upper="0" effort="1" velocity="1"/></joint>
+</robot>
+)";
+}  // namespace
+
+TEST_CASE("load_hand_urdf prunes to the base link and orders the tree", "[gripper][urdf]") {
+  ScratchDir dir("hand");
+  const auto urdf = dir.write("arm.urdf", kArm);
+  const HandModel full = load_hand_urdf(urdf.string());
+  CHECK(full.links.size() == 5);
+  CHECK(full.dof() == 4);
+  HandLoadOptions options;
+  options.base_link = "root";
+  const HandModel hand = load_hand_urdf(urdf.string(), options);
+  REQUIRE(hand.links.size() == 4);
+  CHECK(hand.links[0].name == "root");
+  CHECK(hand.joints.size() == 3);
+  CHECK(hand.dof() == 3);
+  for (std::size_t k = 0; k < hand.joints.size(); ++k) {
+    CHECK(hand.joints[k].child_link == static_cast<int>(k + 1));
+    CHECK(hand.joints[k].parent_link < hand.joints[k].child_link);
+  }
+  const Joint& jt = hand.joints[static_cast<std::size_t>(hand.joint_index("jt"))];
+  CHECK(jt.lower == 0.05);  // kept as written (lower > upper)
+  CHECK(jt.upper == 0.0);
+  CHECK(hand.joints[static_cast<std::size_t>(hand.joint_index("ja"))].effort == 5.0);
+  CHECK(hand.joints[static_cast<std::size_t>(hand.joint_index("jb"))].type == JointType::Continuous);
+  CHECK(hand.links[1].collision[0].kind == Shape::Kind::Cylinder);
+  CHECK(hand.links[2].collision[0].radius == 0.02);
+  CHECK_THROWS_WITH(hand.q_index("virtual"), Catch::Contains("no joint named 'virtual'"));
+}
+
+TEST_CASE("Forward kinematics against hand-computed poses, with mimic", "[gripper][fk]") {
+  ScratchDir dir("hand");
+  HandLoadOptions options;
+  options.base_link = "root";
+  const HandModel hand = load_hand_urdf(dir.write("arm.urdf", kArm).string(), options);
+  Isometry3 base = Isometry3::Identity();
+  base.translation() = Vector3(1, 2, 3);
+  base.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Vector3::UnitX()).toRotationMatrix();
+  Eigen::VectorXd q(3);
+  q << 0.3, 0.0, 0.02;
+  hand.apply_mimic(q);
+  CHECK(q[1] == Approx(0.7));  // 2 x 0.3 + 0.1
+  const auto poses = hand.forward_kinematics(base, q);
+  // Planar chain in the base's xy plane: a at 0.1 turned 0.3; b 0.1 further, turned 0.3 + 0.7;
+  // tip 0.05 further along b's x, frame turned another pi/2, then 0.02 along its own x.
+  const double a = 0.3, b = 1.0;
+  const Vector3 pa(0.1, 0, 0);
+  const Vector3 pb = pa + Vector3(0.1 * std::cos(a), 0.1 * std::sin(a), 0);
+  const Vector3 tip_origin = pb + Vector3(0.05 * std::cos(b), 0.05 * std::sin(b), 0);
+  const Vector3 ptip = tip_origin + 0.02 * Vector3(std::cos(b + std::numbers::pi / 2), std::sin(b + std::numbers::pi / 2), 0);
+  CHECK(poses[1].translation().isApprox(base * pa));
+  CHECK(poses[2].translation().isApprox(base * pb));
+  CHECK(poses[3].translation().isApprox(base * ptip));
+  const Eigen::Matrix3d expected = base.linear() * Eigen::AngleAxisd(b + std::numbers::pi / 2, Vector3::UnitZ()).toRotationMatrix();
+  CHECK(poses[3].linear().isApprox(expected));
+  // The collision box covers the root box, the cylinder and the sphere.
+  const auto box = hand.collision_bounds(Isometry3::Identity(), Eigen::VectorXd::Zero(3));
+  CHECK(box.min.x() == Approx(-0.1));
+  CHECK(box.max.x() == Approx(0.22));  // sphere of radius 0.02 at x = 0.2
+  CHECK(box.max.y() == Approx(0.02));
+  CHECK_THROWS_WITH(hand.forward_kinematics(base, Eigen::VectorXd::Zero(2)), Catch::Contains("2 values") &&
+                                                                                 Catch::Contains("3 movable"));
+}
+
+TEST_CASE("load_hand_urdf: bad input names the file, the element and the value", "[gripper][urdf]") {
+  ScratchDir dir("hand");
+  CHECK_THROWS_WITH(load_hand_urdf((dir.path / "none.urdf").string()), Catch::Contains("none.urdf: file not found"));
+  const auto broken = dir.write("broken.urdf", "<robot name='x'><link name='a'/><joint name='j'/></robot>");
+  CHECK_THROWS_WITH(load_hand_urdf(broken.string()), Catch::Contains("broken.urdf: URDF parse error"));
+  const auto arm = dir.write("arm.urdf", kArm);
+  HandLoadOptions options;
+  options.base_link = "palm";
+  CHECK_THROWS_WITH(load_hand_urdf(arm.string(), options), Catch::Contains("base_link 'palm' is not a link"));
+  const auto missing_mesh = dir.write("mesh.urdf", R"(<robot name="m"><link name="a"><collision><geometry>
+    <mesh filename="gone.stl"/></geometry></collision></link></robot>)");
+  CHECK_THROWS_WITH(load_hand_urdf(missing_mesh.string()), Catch::Contains("gone.stl: mesh file not found"));
+  const auto zero_scale = dir.write("scale.urdf", R"(<robot name="m"><link name="a"><collision><geometry>
+    <mesh filename="gone.stl" scale="1 0 1"/></geometry></collision></link></robot>)");
+  CHECK_THROWS_WITH(load_hand_urdf(zero_scale.string()), Catch::Contains("<mesh scale> must be > 0"));
+  const auto zero_sphere = dir.write("sphere.urdf", R"(<robot name="m"><link name="a"><collision><geometry>
+    <sphere radius="0"/></geometry></collision></link></robot>)");
+  CHECK_THROWS_AS(load_hand_urdf(zero_sphere.string()), qdgrasp::Error);
+}
