@@ -19,10 +19,17 @@ endfunction()
 find_package(assimp REQUIRED)
 find_package(urdfdom REQUIRED)
 
+# Bullet's HACD (libbullet-extras-dev) is a standalone library in double precision; it does not
+# pull in Bullet's LinearMath, so it cannot clash with the float / double choice of the evaluator.
+find_library(QDGRASP_HACD_LIBRARY HACD REQUIRED)
+find_path(QDGRASP_BULLET_INCLUDE HACD/hacdHACD.h PATH_SUFFIXES bullet REQUIRED)
+
 qdgrasp_add_component(geometry
   SOURCES geometry/mesh_io.cpp geometry/object_loader.cpp geometry/builtin_objects.cpp
+          geometry/convex_decomposition.cpp
   PUBLIC qdgrasp_core
-  PRIVATE assimp::assimp urdfdom::urdfdom_model)
+  PRIVATE assimp::assimp urdfdom::urdfdom_model ${QDGRASP_HACD_LIBRARY})
+target_include_directories(qdgrasp_geometry SYSTEM PRIVATE ${QDGRASP_BULLET_INCLUDE})
 
 # ---- qdgrasp::gripper: hand URDFs (urdfdom), description files (yaml-cpp), FK, presets ------
 find_package(yaml-cpp REQUIRED)

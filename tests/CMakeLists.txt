@@ -32,6 +32,7 @@ add_executable(qdgrasp_test_geometry
   geometry/test_builtin_objects.cpp
   geometry/test_surface_samples.cpp
   geometry/test_ray_cast.cpp
+  geometry/test_convex_decomposition.cpp
   geometry/test_shared_assets.cpp)
 target_link_libraries(qdgrasp_test_geometry PRIVATE qdgrasp::geometry qdgrasp_catch_main qdgrasp_program_options)
 # Tests may use ../shared/assets through a path ($QDGRASP_ASSETS overrides); they skip cleanly

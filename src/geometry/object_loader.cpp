@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/geometry/convex_decomposition.hpp"
 #include "qdgrasp/common/text_file.hpp"
 #include "qdgrasp/geometry/mesh_io.hpp"
 #include "qdgrasp/geometry/object_model.hpp"
@@ -44,17 +45,27 @@ bool is_identity(const urdf::Pose& pose) {
   return pose.position.x == 0 && pose.position.y == 0 && pose.position.z == 0 && r == 0 && p == 0 && y == 0;
 }
 
-/// Collision parts from a loaded file: several parts = a convex decomposition; one part must
-/// itself be convex (a non-convex single mesh would need a decomposition we do not build yet).
+/// Collision parts from a loaded file: several parts = a convex decomposition (V-HACD groups);
+/// any part that is not convex (a plain triangle mesh) is decomposed by HACD, or replaced by its
+/// convex hull when HACD fails, and a warning says which was used.
 void set_collision(ObjectModel& object, const LoadedMesh& collision) {
   object.degenerate_triangles += collision.degenerate_triangles;
-  object.collision_parts = collision.parts;
+  object.collision_parts.clear();
   object.collision_source = collision.parts.size() > 1 ? CollisionSource::ConvexDecompositionFile
                                                        : CollisionSource::SinglePartFile;
   for (std::size_t i = 0; i < collision.parts.size(); ++i) {
-    QDGRASP_THROW_UNLESS(collision.parts[i].is_convex(1e-5), collision.source, ": collision part ", i,
-                         " ('", collision.part_names[i], "') is not convex; supply a convex "
-                         "decomposition (e.g. a V-HACD OBJ) as the collision mesh");
+    if (collision.parts[i].is_convex(1e-5)) {
+      object.collision_parts.push_back(collision.parts[i]);
+      continue;
+    }
+    const ConvexDecomposition split = decompose_convex(collision.parts[i]);
+    object.collision_source =
+        split.method == ConvexDecomposition::Method::Hacd ? CollisionSource::Hacd : CollisionSource::ConvexHull;
+    object.warnings.push_back(collision.source + ": collision part " + std::to_string(i) + " ('" +
+                              collision.part_names[i] + "') is not convex: " + to_string(object.collision_source) +
+                              " with " + std::to_string(split.parts.size()) + " parts" +
+                              (split.note.empty() ? "" : " (" + split.note + ")"));
+    object.collision_parts.insert(object.collision_parts.end(), split.parts.begin(), split.parts.end());
   }
 }
 

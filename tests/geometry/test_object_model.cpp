@@ -89,10 +89,14 @@ TEST_CASE("load_object: a bare mesh plus mass", "[geometry][object]") {
   REQUIRE(tray.warnings.size() == 1);
   CHECK(tray.warnings[0].find("not closed") != std::string::npos);
 
-  // A non-convex single collision mesh is refused rather than simulated as its hull.
+  // A non-convex single mesh gets a HACD decomposition, and a warning says so.
   const ObjectModel mug = builtin_object("mug");
   const auto mug_file = dir.write("mug.obj", to_obj({mug.visual}));
-  CHECK_THROWS_WITH(load_object(mug_file.string(), options), Catch::Contains("is not convex"));
+  const ObjectModel loaded = load_object(mug_file.string(), options);
+  CHECK(loaded.collision_source == CollisionSource::Hacd);
+  CHECK(loaded.collision_parts.size() > 1);
+  REQUIRE(loaded.warnings.size() == 1);
+  CHECK(loaded.warnings[0].find("HACD") != std::string::npos);
 }
 
 TEST_CASE("load_object: bad input names the file, the field and the value", "[geometry][object]") {

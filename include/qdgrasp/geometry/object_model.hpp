@@ -24,6 +24,8 @@ enum class CollisionSource {
   ConvexDecompositionFile,  // the o/g groups of a V-HACD OBJ (or any multi-part file)
   SinglePartFile,           // a file with one part, used as one convex part
   Procedural,               // a built-in model's own convex pieces
+  Hacd,                     // a non-convex mesh split by HACD (convex_decomposition.hpp)
+  ConvexHull,               // a non-convex mesh replaced by its convex hull (HACD fallback)
 };
 
 [[nodiscard]] inline const char* to_string(CollisionSource s) {
@@ -31,6 +33,8 @@ enum class CollisionSource {
     case CollisionSource::ConvexDecompositionFile: return "convex decomposition file";
     case CollisionSource::SinglePartFile: return "single-part file";
     case CollisionSource::Procedural: return "procedural convex pieces";
+    case CollisionSource::Hacd: return "HACD convex decomposition";
+    case CollisionSource::ConvexHull: return "convex hull (HACD fallback)";
   }
   return "?";
 }
@@ -98,7 +102,9 @@ struct ObjectLoadOptions {
 
 /// Loads an object from a YCB-style object URDF (visual mesh, collision mesh, mass, inertial
 /// origin) or from a bare mesh plus mass. For a bare mesh the centre of mass is the volume
-/// centroid when the visual mesh is closed, else the box centre (with a warning). Throws
+/// centroid when the visual mesh is closed, else the box centre (with a warning). A collision
+/// part that is not convex is decomposed by HACD (or replaced by its hull), with a warning that
+/// says which. Throws
 /// qdgrasp::Error naming the file, the field and the value on bad input.
 [[nodiscard]] ObjectModel load_object(const std::string& path, const ObjectLoadOptions& options = {});
 
