@@ -78,10 +78,16 @@ int main(int argc, char** argv) {
     const auto model = std::make_shared<const eval::CollisionModel>(g.hand, object);
     eval::CollisionChecker checker(model);
     const Eigen::VectorXd q = g.open_configuration();
-    for (const bool depth : {false, true}) {
+    struct Kind {
+      const char* name;
+      bool depth;
+      bool first;
+    };
+    for (const Kind kind : {Kind{"verdict_first_hit", false, true}, Kind{"depth_first_hit", true, true},
+                            Kind{"deepest_with_depth", true, false}}) {
       eval::CollisionRequest request;
-      request.compute_depth = depth;
-      request.stop_at_first = !depth;
+      request.compute_depth = kind.depth;
+      request.stop_at_first = kind.first;
       std::size_t colliding = 0;
       const double t0 = cpu_seconds();
       for (const auto& p : poses) colliding += checker.check(p, q, request).collides ? 1 : 0;
@@ -90,7 +96,7 @@ int main(int argc, char** argv) {
                   "\"request\": \"%s\", \"poses\": %zu, \"colliding_fraction\": %.4f, \"cpu_seconds\": %.4f, "
                   "\"checks_per_second\": %.0f}\n",
                   hand_name.c_str(), object_name.c_str(), object.collision_parts.size(),
-                  depth ? "deepest_with_depth" : "verdict_first_hit", poses.size(),
+                  kind.name, poses.size(),
                   static_cast<double>(colliding) / static_cast<double>(poses.size()), cpu,
                   static_cast<double>(poses.size()) / cpu);
     }

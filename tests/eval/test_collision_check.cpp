@@ -49,13 +49,18 @@ TEST_CASE("Collision pre-check on known separated / touching / penetrating confi
     REQUIRE(r.collides);
     CHECK((r.link_name == "left_finger" || r.link_name == "right_finger"));
     CHECK(r.penetration_depth == Approx(0.005).margin(2e-4));
-    // Verdict only, first hit.
+    // Verdict only, first hit; and the deepest over all pairs.
     eval::CollisionRequest quick;
     quick.compute_depth = false;
-    quick.stop_at_first = true;
     const auto v = checker.check(above, q, quick);
     CHECK(v.collides);
     CHECK(v.penetration_depth == 0.0);
+    q[0] = 0.02;  // the left finger now 15 mm deep, the right one 5 mm
+    eval::CollisionRequest deepest;
+    deepest.stop_at_first = false;
+    const auto d = checker.check(above, q, deepest);
+    CHECK(d.link_name == "left_finger");
+    CHECK(d.penetration_depth == Approx(0.015).margin(3e-4));
   }
   SECTION("just touching within 0.1 mm on either side of the face") {
     // Palm bottom at the top face +- 0.1 mm.

@@ -22,16 +22,17 @@ namespace qdgrasp::eval {
 using geometry::Isometry3;
 
 struct CollisionRequest {
-  /// Compute the penetration depth (EPA). Off: only the verdict, faster.
+  /// Compute the penetration depth (EPA) of the reported pair. Off: only the verdict.
   bool compute_depth = true;
-  /// Stop at the first colliding link instead of finding the deepest penetration.
-  bool stop_at_first = false;
+  /// Report the first overlapping (link, part) pair found (the evaluator's overlap verdict).
+  /// Off: examine every overlapping pair and report the deepest, about 4x slower on the bowl.
+  bool stop_at_first = true;
 };
 
 struct CollisionResult {
   bool collides = false;
-  double penetration_depth = 0.0;  // deepest found (0 when compute_depth is off)
-  int link = -1;                   // hand link index of the deepest (or first) contact
+  double penetration_depth = 0.0;  // of the reported pair (0 when compute_depth is off)
+  int link = -1;                   // hand link index of the reported pair (first or deepest)
   std::string link_name;
   int object_part = -1;            // object collision part involved
 };
