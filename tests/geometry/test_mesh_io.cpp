@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cstring>
+
 #include "qdgrasp/geometry/mesh_io.hpp"
 #include "test_support.hpp"
 
@@ -114,6 +116,44 @@ end_header
   const LoadedMesh flat = load_mesh(ply);
   CHECK(flat.parts[0].triangle_count() == 1);
   CHECK(flat.parts[0].surface_area() == Approx(0.5));
+}
+
+namespace {
+std::string base64(const std::vector<unsigned char>& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const unsigned v = (bytes[i] << 16) | ((i + 1 < bytes.size() ? bytes[i + 1] : 0) << 8) |
+                       (i + 2 < bytes.size() ? bytes[i + 2] : 0);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[v & 63] : '=';
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("load_mesh reads glTF 2.0 (a tetrahedron with an embedded buffer)", "[geometry][io]") {
+  // 4 float32 positions (48 bytes) then 12 uint16 indices (24 bytes).
+  const float positions[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const std::uint16_t indices[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  std::vector<unsigned char> bytes(72);
+  std::memcpy(bytes.data(), positions, 48);
+  std::memcpy(bytes.data() + 48, indices, 24);
+  const std::string gltf = R"({"asset": {"version": "2.0"},
+  "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0, "name": "tet"}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+  "buffers": [{"byteLength": 72, "uri": "data:application/octet-stream;base64,)" + base64(bytes) + R"("}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 24}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 1]},
+                {"bufferView": 1, "componentType": 5123, "count": 12, "type": "SCALAR"}]})";
+  ScratchDir dir("mesh_io");
+  const LoadedMesh mesh = load_mesh(dir.write("tet.gltf", gltf));
+  REQUIRE(mesh.parts.size() == 1);
+  CHECK(mesh.parts[0].triangle_count() == 4);
+  CHECK(mesh.parts[0].is_closed());
+  CHECK(std::abs(mesh.parts[0].signed_volume()) == Approx(1.0 / 6.0));
 }
 
 TEST_CASE("load_mesh: bad input names the file and the value", "[geometry][io]") {
