@@ -1,6 +1,8 @@
 // FCL back-end of the overlap pre-check (see include/qdgrasp/eval/collision_check.hpp).
 #include "qdgrasp/eval/collision_check.hpp"
 
+#include "qdgrasp/geometry/convex_decomposition.hpp"
+
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/convex.h>
@@ -39,7 +41,14 @@ Geometry shape_geometry(const gripper::Shape& shape) {
       return std::make_shared<fcl::Boxd>(shape.box_size.x(), shape.box_size.y(), shape.box_size.z());
     case gripper::Shape::Kind::Sphere: return std::make_shared<fcl::Sphered>(shape.radius);
     case gripper::Shape::Kind::Cylinder: return std::make_shared<fcl::Cylinderd>(shape.radius, shape.length);
-    case gripper::Shape::Kind::Mesh: return convex(shape.mesh, false);
+    case gripper::Shape::Kind::Mesh:
+      // Bullet simulates a mesh file as one convex hull; give FCL that hull with its faces (its
+      // support search can then walk edges). A degenerate mesh keeps the vertex-only form.
+      try {
+        return convex(geometry::convex_hull(shape.mesh.vertices), true);
+      } catch (const Error&) {
+        return convex(shape.mesh, false);
+      }
   }
   return nullptr;
 }
