@@ -56,6 +56,11 @@ add_executable(qdgrasp_test_eval eval/test_collision_check.cpp)
 target_link_libraries(qdgrasp_test_eval PRIVATE qdgrasp::eval qdgrasp_catch_main qdgrasp_program_options)
 catch_discover_tests(qdgrasp_test_eval)
 
+# Priors: the pose formulas (golden values of protocol 6.3 and 6.5).
+add_executable(qdgrasp_test_prior prior/test_pose_formulas.cpp)
+target_link_libraries(qdgrasp_test_prior PRIVATE qdgrasp::core qdgrasp_catch_main qdgrasp_program_options)
+catch_discover_tests(qdgrasp_test_prior)
+
 # The consumer project builds against the *installed* package (tests/consumer).
 add_test(NAME consumer_of_installed_package
   COMMAND ${CMAKE_COMMAND}
