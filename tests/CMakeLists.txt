@@ -57,7 +57,7 @@ target_link_libraries(qdgrasp_test_eval PRIVATE qdgrasp::eval qdgrasp_catch_main
 catch_discover_tests(qdgrasp_test_eval)
 
 # Priors: the pose formulas (golden values of protocol 6.3 and 6.5).
-add_executable(qdgrasp_test_prior prior/test_pose_formulas.cpp)
+add_executable(qdgrasp_test_prior prior/test_pose_formulas.cpp prior/test_genome.cpp)
 target_link_libraries(qdgrasp_test_prior PRIVATE qdgrasp::core qdgrasp_catch_main qdgrasp_program_options)
 catch_discover_tests(qdgrasp_test_prior)
 
