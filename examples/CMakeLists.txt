@@ -1,3 +1,6 @@
 # Thin example programs over the library.
 add_executable(qdgrasp_example_lp_sphere lp_sphere_cma_mae.cpp)
 target_link_libraries(qdgrasp_example_lp_sphere PRIVATE qdgrasp::core qdgrasp_program_options)
+
+add_executable(qdgrasp_example_custom_prior custom_prior.cpp)
+target_link_libraries(qdgrasp_example_custom_prior PRIVATE qdgrasp::prior qdgrasp_program_options)

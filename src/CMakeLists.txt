@@ -42,6 +42,11 @@ target_compile_definitions(qdgrasp_gripper PRIVATE
   QDGRASP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   QDGRASP_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/qdgrasp")
 
+# ---- qdgrasp::prior: the genome -> grasp mappers ----------------------------------------------
+qdgrasp_add_component(prior
+  SOURCES prior/priors.cpp
+  PUBLIC qdgrasp_gripper)
+
 # ---- qdgrasp::eval: the evaluator; for now its FCL + libccd overlap pre-check ----------------
 find_package(fcl REQUIRED)
 

@@ -57,8 +57,10 @@ target_link_libraries(qdgrasp_test_eval PRIVATE qdgrasp::eval qdgrasp_catch_main
 catch_discover_tests(qdgrasp_test_eval)
 
 # Priors: the pose formulas (golden values of protocol 6.3 and 6.5).
-add_executable(qdgrasp_test_prior prior/test_pose_formulas.cpp prior/test_genome.cpp)
-target_link_libraries(qdgrasp_test_prior PRIVATE qdgrasp::core qdgrasp_catch_main qdgrasp_program_options)
+add_executable(qdgrasp_test_prior prior/test_pose_formulas.cpp prior/test_genome.cpp prior/test_priors.cpp)
+target_link_libraries(qdgrasp_test_prior PRIVATE qdgrasp::prior qdgrasp_catch_main qdgrasp_program_options)
+target_compile_definitions(qdgrasp_test_prior PRIVATE
+  QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_prior)
 
 # The consumer project builds against the *installed* package (tests/consumer).
@@ -70,3 +72,9 @@ add_test(NAME consumer_of_installed_package
     -DQDGRASP_CONFIG=$<CONFIG>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_of_installed_package PROPERTIES TIMEOUT 600)
+
+# The examples are programs a user copies; running them keeps them working (when built).
+if(TARGET qdgrasp_example_custom_prior)
+  add_test(NAME example_custom_prior COMMAND qdgrasp_example_custom_prior)
+  add_test(NAME example_lp_sphere_cma_mae COMMAND qdgrasp_example_lp_sphere)
+endif()

@@ -4,12 +4,10 @@
 // (80 convex parts) from --assets; builtin:parallel against builtin:mug without assets.
 #include <CLI/CLI.hpp>
 
-#include <chrono>
 #include <cstdio>
-#include <ctime>
-#include <filesystem>
 #include <numbers>
 
+#include "../common/bench_support.hpp"
 #include "qdgrasp/eval/collision_check.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/geometry/surface_samples.hpp"
@@ -19,13 +17,7 @@ using namespace qdgrasp;
 using geometry::Isometry3;
 using geometry::Vector3;
 
-namespace {
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-}  // namespace
+using bench::cpu_seconds;
 
 int main(int argc, char** argv) {
   CLI::App app{"qdgrasp_bench_collision: FCL overlap pre-check throughput"};
@@ -41,20 +33,11 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
-    const bool have_assets = std::filesystem::is_directory(assets);
-    if (!have_assets && hand_name.rfind("builtin:", 0) != 0) {
-      std::fprintf(stderr, "assets folder '%s' not found: using builtin:parallel and builtin:mug\n", assets.c_str());
-      hand_name = "builtin:parallel";
-      object_name = "builtin:mug";
-    }
-    gripper::GripperLoadOptions options;
-    options.assets_dir = assets;
-    options.load_visual = false;
-    const gripper::Gripper g = gripper::load_gripper_preset(hand_name, options);
-    const std::string object_path = object_name.rfind("builtin:", 0) == 0
-                                        ? object_name
-                                        : (std::filesystem::path(assets) / "objects" / object_name / (object_name + ".urdf")).string();
-    const geometry::ObjectModel object = geometry::load_object(object_path);
+    const bench::Setup setup = bench::load_setup(assets, hand_name, object_name);
+    hand_name = setup.hand_name;
+    object_name = setup.object_name;
+    const gripper::Gripper& g = setup.hand;
+    const geometry::ObjectModel& object = setup.object;
     Rng rng = Rng::stream(seed, "contact-points");
     const geometry::SurfaceSamples samples(object.visual, geometry::default_sample_count(object.visual), rng);
 

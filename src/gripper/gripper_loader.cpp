@@ -242,6 +242,7 @@ Gripper load_gripper(const std::string& description_path, const GripperLoadOptio
       synergy.actuated.push_back(found);
     }
   }
+  gripper.open_bounds = gripper.hand.collision_bounds(Isometry3::Identity(), gripper.open_configuration());
   return gripper;
 }
 

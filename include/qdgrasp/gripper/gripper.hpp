@@ -76,6 +76,9 @@ class Gripper {
   HandModel hand;
   std::string description_file;
   std::vector<int> finger_link_indices;  // into hand.links
+  /// Box of the collision shapes with the base at the origin and the fingers open (the
+  /// gripper's contribution to the search cube, protocol 4.1), computed at load.
+  geometry::Aabb open_bounds;
 
   /// q with every actuated joint open, then initial_joints applied (gene joints at 0).
   [[nodiscard]] Eigen::VectorXd open_configuration() const;

@@ -1,0 +1,172 @@
+// qdgrasp/prior/prior.hpp: the genome -> grasp mappers of the paper (Section III-A, Fig. 2) as a
+// runtime plug-in, and the per-object scene they query.
+//
+// A Prior turns a genome in [-1, 1]^k into a Grasp: the gripper base pose in the object's COM
+// frame plus its closing strategy. Prior::map() (public, non-virtual) checks the genome, clips it
+// to [-1, 1] (as the seed clips CMA-MAE solutions for evaluation), decodes the closing genes
+// (genome.hpp: gene joints, then the synergy gene) and calls the protected do_map() with the
+// method genes. A new prior overrides name(), method_gene_count() and do_map() (see
+// examples/custom_prior.cpp).
+//
+// PriorScene: the immutable per-object data priors share (surface samples S_c with normals, the
+// ray-cast BVH, the contact-point-finder box). Priors and scenes are immutable; map() is const and
+// thread-safe.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "qdgrasp/common/rng.hpp"
+#include "qdgrasp/geometry/object_model.hpp"
+#include "qdgrasp/geometry/ray_cast.hpp"
+#include "qdgrasp/geometry/surface_samples.hpp"
+#include "qdgrasp/gripper/gripper.hpp"
+
+namespace qdgrasp::prior {
+
+using geometry::Isometry3;
+using geometry::Vector3;
+
+/// The object side of every prior.
+class PriorScene {
+ public:
+  /// S_c from the object's visual mesh with the default count rule (geometry/surface_samples.hpp),
+  /// drawn from Rng::stream(seed, "contact-points").
+  PriorScene(std::shared_ptr<const geometry::ObjectModel> object, std::uint64_t seed)
+      : object_(std::move(object)) {
+    QDGRASP_THROW_UNLESS(object_ != nullptr, "PriorScene: no object");
+    Rng rng = Rng::stream(seed, "contact-points");
+    contacts_ = std::make_shared<const geometry::SurfaceSamples>(object_->visual, geometry::default_sample_count(object_->visual), rng);
+    surface_ = std::make_shared<const geometry::TriangleBvh>(object_->visual);
+    finder_box_ = object_->visual_bounds(geometry::Frame::Com);
+  }
+
+  [[nodiscard]] const geometry::ObjectModel& object() const noexcept { return *object_; }
+  [[nodiscard]] const geometry::SurfaceSamples& contacts() const noexcept { return *contacts_; }
+  [[nodiscard]] const geometry::TriangleBvh& surface() const noexcept { return *surface_; }
+  /// The contact-point-finder box: the object's AABB in the COM frame, where it sits (protocol
+  /// 6.1, with the seed's mesh-frame offset fixed, protocol 14.5).
+  [[nodiscard]] const geometry::Aabb& finder_box() const noexcept { return finder_box_; }
+
+ private:
+  std::shared_ptr<const geometry::ObjectModel> object_;
+  std::shared_ptr<const geometry::SurfaceSamples> contacts_;
+  std::shared_ptr<const geometry::TriangleBvh> surface_;
+  geometry::Aabb finder_box_;
+};
+
+struct JointValue {
+  int q_index = -1;
+  double value = 0.0;
+};
+
+/// A gripper pose and closing strategy, with what the evaluator and plots need to know.
+struct Grasp {
+  Isometry3 base_pose = Isometry3::Identity();  // COM frame
+  int synergy = 0;                              // index into the description's synergies
+  std::vector<JointValue> initial_joints;       // gene-driven start values (Barrett spread)
+  // Diagnostics (NaN / empty where a prior does not use them).
+  Vector3 contact = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());  // target c
+  Vector3 normal = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());   // n at c
+  double nu = std::numeric_limits<double>::quiet_NaN();     // approach angle to n
+  double d = std::numeric_limits<double>::quiet_NaN();      // standoff gene value
+  double xi = std::numeric_limits<double>::quiet_NaN();     // azimuth about n
+  double omega = std::numeric_limits<double>::quiet_NaN();  // roll (antipodal: tau)
+  std::optional<Vector3> second_contact;                    // antipodal
+  std::optional<Vector3> second_normal;
+};
+
+/// Why a genome gives no grasp (e.g. no antipodal partner within reach): data, not an error.
+struct Invalid {
+  std::string reason;
+};
+
+using PriorResult = std::variant<Grasp, Invalid>;
+
+[[nodiscard]] inline bool is_valid(const PriorResult& r) noexcept { return std::holds_alternative<Grasp>(r); }
+
+class Prior {
+ public:
+  virtual ~Prior() = default;
+
+  [[nodiscard]] virtual std::string name() const = 0;
+
+  /// Method genes plus the gripper's closing genes (protocol 5).
+  [[nodiscard]] std::size_t genome_size(const gripper::Gripper& gripper) const {
+    return method_gene_count() + gripper.closing_genes();
+  }
+
+  /// Validates and decodes, then calls do_map. Throws qdgrasp::InvalidArgument for a genome of
+  /// the wrong size or with non-finite genes, or a gripper the prior cannot serve.
+  [[nodiscard]] PriorResult map(const Eigen::Ref<const Eigen::VectorXd>& genome, const PriorScene& scene,
+                                const gripper::Gripper& gripper) const;
+
+ protected:
+  [[nodiscard]] virtual std::size_t method_gene_count() const = 0;
+  /// Throws when the gripper lacks what the prior needs (default: nothing needed).
+  virtual void check_gripper(const gripper::Gripper& /*gripper*/) const {}
+  /// `genes`: the method genes, clipped to [-1, 1]. Fill base_pose and diagnostics; synergy
+  /// and initial_joints are set by map().
+  [[nodiscard]] virtual PriorResult do_map(std::span<const double> genes, const PriorScene& scene,
+                                           const gripper::Gripper& gripper) const = 0;
+};
+
+/// contact (nu in [0, pi], the paper's minimal prior) and approach (nu in [0, pi/4], Eq. 1-2):
+/// genes x_f, y_f, z_f (contact-point finder), nu, d, xi, omega (protocol 5, 6.1-6.3).
+class ContactPrior : public Prior {
+ public:
+  static ContactPrior contact() { return ContactPrior("contact", std::acos(-1.0)); }
+  static ContactPrior approach() { return ContactPrior("approach", std::acos(-1.0) / 4.0); }
+  ContactPrior(std::string name, double max_nu);
+
+  [[nodiscard]] std::string name() const override { return name_; }
+  [[nodiscard]] double max_nu() const noexcept { return max_nu_; }
+
+ protected:
+  [[nodiscard]] std::size_t method_gene_count() const override { return 7; }
+  [[nodiscard]] PriorResult do_map(std::span<const double> genes, const PriorScene& scene,
+                                   const gripper::Gripper& gripper) const override;
+
+ private:
+  std::string name_;
+  double max_nu_;
+};
+
+/// antipodal (two-finger hands, Eq. 3-4): genes x_f, y_f, z_f, tau. The second contact is where
+/// the ray from c along -n1 leaves the object (exact ray cast); valid iff angle(n1, -n2) <= pi/6
+/// (nu_t) and the width fits the hand's max_opening (protocol 6.5, with its bugs fixed).
+class AntipodalPrior : public Prior {
+ public:
+  explicit AntipodalPrior(double max_normal_angle = std::acos(-1.0) / 6.0) : max_angle_(max_normal_angle) {}
+  [[nodiscard]] std::string name() const override { return "antipodal"; }
+
+ protected:
+  [[nodiscard]] std::size_t method_gene_count() const override { return 4; }
+  void check_gripper(const gripper::Gripper& gripper) const override;
+  [[nodiscard]] PriorResult do_map(std::span<const double> genes, const PriorScene& scene,
+                                   const gripper::Gripper& gripper) const override;
+
+ private:
+  double max_angle_;
+};
+
+/// raw: spherical position (r, phi, theta) around the COM and Euler angles, q = Rz(gamma)
+/// Ry(beta) Rx(alpha) (protocol 6.6; ME_scs / ME_rand / CMA-MAE without a prefix). r spans
+/// [0, L], L = the gripper's cube side + the object's cube side (protocol 4.1).
+class RawPrior : public Prior {
+ public:
+  [[nodiscard]] std::string name() const override { return "raw"; }
+  /// L of protocol 4.1 for a gripper and an object.
+  [[nodiscard]] static double search_cube_side(const gripper::Gripper& gripper, const geometry::ObjectModel& object);
+
+ protected:
+  [[nodiscard]] std::size_t method_gene_count() const override { return 6; }
+  [[nodiscard]] PriorResult do_map(std::span<const double> genes, const PriorScene& scene,
+                                   const gripper::Gripper& gripper) const override;
+};
+
+}  // namespace qdgrasp::prior

@@ -1,0 +1,194 @@
+#include <catch2/catch.hpp>
+
+#include <numbers>
+
+#include "../geometry/test_support.hpp"
+#include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/prior/prior.hpp"
+
+using namespace qdgrasp;
+using namespace qdgrasp::prior;
+
+namespace {
+std::shared_ptr<const geometry::ObjectModel> object(const std::string& name) {
+  return std::make_shared<const geometry::ObjectModel>(geometry::builtin_object(name));
+}
+Eigen::VectorXd random_genome(std::size_t n, Rng& rng) {
+  Eigen::VectorXd g(static_cast<Eigen::Index>(n));
+  for (Eigen::Index i = 0; i < g.size(); ++i) g[i] = rng.uniform(-1.0, 1.0);
+  return g;
+}
+}  // namespace
+
+TEST_CASE("Contact and approach priors: nu, standoff and the approach axis (Eq. 1-2)", "[prior]") {
+  const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
+  const PriorScene scene(object("mug"), 1);
+  Rng rng(5);
+  for (const ContactPrior& prior : {ContactPrior::contact(), ContactPrior::approach()}) {
+    INFO(prior.name());
+    REQUIRE(prior.genome_size(hand) == 7);
+    for (int k = 0; k < 2000; ++k) {
+      const PriorResult result = prior.map(random_genome(7, rng), scene, hand);
+      REQUIRE(is_valid(result));
+      const Grasp& g = std::get<Grasp>(result);
+      const Vector3 v = g.base_pose.translation() - g.contact;
+      // nu of every pose equals the angle between (P_w - c) and n.
+      REQUIRE(std::acos(std::clamp(v.normalized().dot(g.normal), -1.0, 1.0)) == Approx(g.nu).margin(1e-7));
+      REQUIRE(g.nu <= prior.max_nu() + 1e-12);
+      REQUIRE(v.norm() == Approx(g.d + hand.description.wrist_palm_offset).margin(1e-12));
+      REQUIRE(g.d >= hand.description.standoff_min);
+      REQUIRE(g.d <= hand.description.standoff_max);
+      // The hand's approach axis points at c.
+      REQUIRE((g.base_pose.linear() * hand.description.approach_axis + v.normalized()).norm() < 1e-9);
+      REQUIRE(g.synergy == 0);
+    }
+  }
+}
+
+TEST_CASE("The contact-point finder covers the object box in the COM frame", "[prior]") {
+  const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
+  const auto box = object("box");
+  const PriorScene scene(box, 2);
+  // The finder box is the COM-frame AABB (protocol 14.5 fixed): its corners map to contacts at
+  // the object's extremes on both sides of the COM.
+  const ContactPrior prior = ContactPrior::contact();
+  Eigen::VectorXd low = Eigen::VectorXd::Constant(7, -1.0), high = Eigen::VectorXd::Constant(7, 1.0);
+  const Grasp a = std::get<Grasp>(prior.map(low, scene, hand));
+  const Grasp b = std::get<Grasp>(prior.map(high, scene, hand));
+  CHECK(a.contact.z() < -0.05);
+  CHECK(b.contact.z() > 0.05);
+}
+
+TEST_CASE("Antipodal prior: opposite normals within pi/6 and widths within the opening (Eq. 3-4)", "[prior]") {
+  const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
+  const AntipodalPrior prior;
+  REQUIRE(prior.genome_size(hand) == 4);
+  std::size_t valid = 0;
+  for (const std::string name : {"box", "can", "mug"}) {
+    const PriorScene scene(object(name), 3);
+    Rng rng(6);
+    for (int k = 0; k < 1000; ++k) {
+      const PriorResult result = prior.map(random_genome(4, rng), scene, hand);
+      if (!is_valid(result)) {
+        REQUIRE(!std::get<Invalid>(result).reason.empty());
+        continue;
+      }
+      ++valid;
+      const Grasp& g = std::get<Grasp>(result);
+      REQUIRE(g.second_contact);
+      const double width = (*g.second_contact - g.contact).norm();
+      REQUIRE(width <= hand.description.max_opening + 1e-12);
+      REQUIRE(std::acos(std::clamp(g.normal.dot(-*g.second_normal), -1.0, 1.0)) <= std::numbers::pi / 6 + 1e-12);
+      // The closing axis (local y) lies along the antipodal axis, the midpoint on the approach axis.
+      const Vector3 a = (*g.second_contact - g.contact).normalized();
+      REQUIRE(std::abs(g.base_pose.linear().col(1).dot(a)) == Approx(1.0).margin(1e-9));
+      const Vector3 mid = 0.5 * (g.contact + *g.second_contact);
+      const Vector3 tcp = g.base_pose * hand.description.tool_center_point;
+      REQUIRE((tcp - mid).norm() < 1e-9);
+    }
+  }
+  CHECK(valid > 300);  // the box (50 mm) and can (66 mm) fit the 80 mm opening on most faces
+}
+
+TEST_CASE("Raw prior: spherical position within the search cube side, Euler orientation", "[prior]") {
+  const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
+  const auto mug = object("mug");
+  const PriorScene scene(mug, 4);
+  const RawPrior prior;
+  REQUIRE(prior.genome_size(hand) == 6);
+  const double side = RawPrior::search_cube_side(hand, *mug);
+  CHECK(side == Approx(0.204 + mug->visual_bounds().extent().maxCoeff()));
+  Eigen::VectorXd genes(6);
+  genes << 1.0, -1.0, 0.0, -1.0, -1.0, -1.0;  // r = L, phi = 0, theta = pi/2, no rotation
+  const Grasp g = std::get<Grasp>(prior.map(genes, scene, hand));
+  CHECK(g.base_pose.translation().isApprox(Vector3(side, 0, 0), 1e-12));
+  CHECK(g.base_pose.linear().isApprox(Eigen::Matrix3d::Identity()));
+  genes << 0.0, 0.0, -1.0, 0.0, -1.0, -1.0;  // theta = 0: on +z at r = L/2; alpha = pi about x
+  const Grasp h = std::get<Grasp>(prior.map(genes, scene, hand));
+  CHECK(h.base_pose.translation().isApprox(Vector3(0, 0, side / 2), 1e-12));
+  CHECK(h.base_pose.linear().isApprox(Eigen::AngleAxisd(std::numbers::pi, Vector3::UnitX()).toRotationMatrix()));
+}
+
+TEST_CASE("Closing genes: gene joints then the synergy gene (protocol 5)", "[prior]") {
+  test::ScratchDir dir("prior");
+  dir.write("hand.urdf", R"(<robot name="h"><link name="palm"><collision><geometry><box size="0.1 0.1 0.02"/></geometry></collision></link>
+    <link name="f1"/><link name="f2"/><link name="s"/>
+    <joint name="j1" type="revolute"><parent link="palm"/><child link="f1"/><axis xyz="1 0 0"/><limit lower="1.5" upper="0" effort="5" velocity="1"/></joint>
+    <joint name="j2" type="revolute"><parent link="palm"/><child link="f2"/><axis xyz="1 0 0"/><limit lower="1.5" upper="0" effort="5" velocity="1"/></joint>
+    <joint name="spread" type="revolute"><parent link="palm"/><child link="s"/><axis xyz="0 0 1"/><limit lower="3.1416" upper="0" effort="5" velocity="1"/></joint>
+  </robot>)");
+  const auto yaml = dir.write("hand.yaml", R"(name: h
+urdf: hand.urdf
+base_link: palm
+approach_axis: [0, 0, 1]
+roll_axis: [0, 0, 1]
+finger_links: [f1, f2]
+actuated_joints:
+  - {name: j1, open: 0.0, closed: 1.5}
+  - {name: j2, open: 0.0, closed: 1.5}
+synergies:
+  - {name: one, joints: [j1]}
+  - {name: two, joints: [j2]}
+  - {name: both, joints: [j1, j2]}
+  - {name: again, joints: [j1, j2]}
+gene_joints:
+  - {name: spread, range: [3.1416, 0.0]}
+wrist_palm_offset: 0.01
+standoff: [0.0, 0.05]
+)");
+  const gripper::Gripper hand = gripper::load_gripper(yaml.string());
+  const PriorScene scene(object("can"), 5);
+  const ContactPrior prior = ContactPrior::approach();
+  REQUIRE(prior.genome_size(hand) == 7 + 1 + 1);
+  Eigen::VectorXd genes = Eigen::VectorXd::Zero(9);
+  genes[7] = 0.5;   // spread = 3.1416 (1 - 0.5)/2
+  genes[8] = 0.9;   // synergy 3
+  const Grasp g = std::get<Grasp>(prior.map(genes, scene, hand));
+  REQUIRE(g.initial_joints.size() == 1);
+  CHECK(g.initial_joints[0].q_index == hand.hand.q_index("spread"));
+  CHECK(g.initial_joints[0].value == Approx(3.1416 * 0.25));
+  CHECK(g.synergy == 3);
+  genes[8] = -0.9;
+  CHECK(std::get<Grasp>(prior.map(genes, scene, hand)).synergy == 0);
+}
+
+TEST_CASE("Priors reject bad genomes and grippers they cannot serve", "[prior]") {
+  const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
+  const PriorScene scene(object("box"), 6);
+  const ContactPrior prior = ContactPrior::contact();
+  CHECK_THROWS_WITH(prior.map(Eigen::VectorXd::Zero(6), scene, hand),
+                    Catch::Contains("genome has 6 genes") && Catch::Contains("needs 7"));
+  Eigen::VectorXd nan = Eigen::VectorXd::Zero(7);
+  nan[4] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(prior.map(nan, scene, hand), Catch::Contains("gene 4 is not finite"));
+  // Out-of-range genes are clipped to [-1, 1], as for CMA-MAE evaluation.
+  Eigen::VectorXd wide = Eigen::VectorXd::Constant(7, 5.0);
+  const Grasp g = std::get<Grasp>(prior.map(wide, scene, hand));
+  CHECK(g.d == hand.description.standoff_max);
+  // The antipodal prior needs a two-finger description.
+  gripper::Gripper no_opening = hand;
+  no_opening.description.max_opening = 0.0;
+  CHECK_THROWS_WITH(AntipodalPrior().map(Eigen::VectorXd::Zero(4), scene, no_opening),
+                    Catch::Contains("has no max_opening"));
+}
+
+TEST_CASE("Genome sizes of the preset hands (protocol 5)", "[prior][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found: test skipped");
+    return;
+  }
+  gripper::GripperLoadOptions options;
+  options.assets_dir = assets->string();
+  options.load_visual = false;
+  const ContactPrior approach = ContactPrior::approach();
+  const RawPrior raw;
+  const std::pair<const char*, std::size_t> hands[] = {{"panda_2f", 7}, {"robotiq_2f", 7}, {"bh280", 9}, {"allegro", 8}, {"shadow", 8}};
+  for (const auto& [name, size] : hands) {
+    INFO(name);
+    const gripper::Gripper g = gripper::load_gripper_preset(name, options);
+    CHECK(approach.genome_size(g) == size);
+    CHECK(raw.genome_size(g) == size - 1);
+  }
+  CHECK(AntipodalPrior().genome_size(gripper::load_gripper_preset("panda_2f", options)) == 4);
+}
