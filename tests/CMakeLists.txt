@@ -70,6 +70,8 @@ add_test(NAME consumer_of_installed_package
     -DQDGRASP_CONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DQDGRASP_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DQDGRASP_CONFIG=$<CONFIG>
+    "-DQDGRASP_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DQDGRASP_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_of_installed_package PROPERTIES TIMEOUT 600)
 

@@ -18,7 +18,10 @@ if(QDGRASP_CONFIG)
   set(config_args --config "${QDGRASP_CONFIG}")
 endif()
 run_step(${CMAKE_COMMAND} --install "${QDGRASP_BINARY_DIR}" --prefix "${prefix}" ${config_args})
+# The consumer compiles and links with the same flags as the build under test (a sanitizer
+# build's static libraries need the sanitizer runtime at link time).
 run_step(${CMAKE_COMMAND} -S "${QDGRASP_CONSUMER_SOURCE}" -B "${build}" -G Ninja
-         -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+         -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+         "-DCMAKE_CXX_FLAGS=${QDGRASP_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${QDGRASP_LINKER_FLAGS}")
 run_step(${CMAKE_COMMAND} --build "${build}")
 run_step("${build}/consumer")
