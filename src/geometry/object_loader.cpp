@@ -7,6 +7,7 @@
 
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/geometry/convex_decomposition.hpp"
+#include "../detail/urdf_mesh.hpp"
 #include "qdgrasp/common/text_file.hpp"
 #include "qdgrasp/geometry/mesh_io.hpp"
 #include "qdgrasp/geometry/object_model.hpp"
@@ -18,25 +19,12 @@ namespace fs = std::filesystem;
 namespace {
 
 
-struct MeshRef {
-  fs::path file;
-  Vector3 scale = Vector3::Ones();
-};
-
-MeshRef mesh_of(const urdf::GeometrySharedPtr& geometry, const fs::path& urdf_file,
-                const std::string& field) {
+detail::UrdfMeshRef mesh_of(const urdf::GeometrySharedPtr& geometry, const fs::path& urdf_file,
+                            const std::string& field) {
   QDGRASP_THROW_UNLESS(geometry != nullptr, urdf_file.string(), ": ", field, " has no geometry");
   QDGRASP_THROW_UNLESS(geometry->type == urdf::Geometry::MESH, urdf_file.string(), ": ", field,
                        " must be a <mesh> (object URDFs reference mesh files)");
-  const auto& mesh = dynamic_cast<const urdf::Mesh&>(*geometry);
-  const Vector3 scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
-  QDGRASP_THROW_UNLESS((scale.array() > 0.0).all(), urdf_file.string(), ": ", field,
-                       " scale must be > 0, got (", scale.x(), ", ", scale.y(), ", ", scale.z(), ")");
-  fs::path file = mesh.filename;
-  QDGRASP_THROW_UNLESS(file.string().rfind("package://", 0) != 0, urdf_file.string(), ": ", field,
-                       " filename '", mesh.filename, "' uses package://, which qdgrasp does not resolve");
-  if (file.is_relative()) file = urdf_file.parent_path() / file;
-  return {file, scale};
+  return detail::resolve_urdf_mesh(dynamic_cast<const urdf::Mesh&>(*geometry), urdf_file, field);
 }
 
 bool is_identity(const urdf::Pose& pose) {
@@ -100,11 +88,11 @@ ObjectModel load_object_urdf(const fs::path& file) {
   const auto& o = link.inertial->origin.position;
   object.com_in_mesh = Vector3(o.x, o.y, o.z);
 
-  const MeshRef visual = mesh_of(link.visual->geometry, file, where + " <visual>");
+  const detail::UrdfMeshRef visual = mesh_of(link.visual->geometry, file, where + " <visual>");
   const LoadedMesh visual_mesh = load_mesh(visual.file, {visual.scale});
   object.visual = visual_mesh.merged();
   object.degenerate_triangles = visual_mesh.degenerate_triangles;
-  const MeshRef collision = mesh_of(link.collision->geometry, file, where + " <collision>");
+  const detail::UrdfMeshRef collision = mesh_of(link.collision->geometry, file, where + " <collision>");
   set_collision(object, load_mesh(collision.file, {collision.scale}));
   move_to_com(object);
   object.validate();

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 
+#include "../detail/urdf_mesh.hpp"
 #include "qdgrasp/common/text_file.hpp"
 #include "qdgrasp/geometry/mesh_io.hpp"
 #include "qdgrasp/gripper/hand_model.hpp"
@@ -55,17 +56,11 @@ Shape to_shape(const urdf::GeometrySharedPtr& geometry, const urdf::Pose& origin
       break;
     }
     case urdf::Geometry::MESH: {
-      const auto& mesh = dynamic_cast<const urdf::Mesh&>(*geometry);
       shape.kind = Shape::Kind::Mesh;
-      const Vector3 scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
-      QDGRASP_THROW_UNLESS((scale.array() > 0.0).all(), urdf_file.string(), ": ", where, " <mesh scale> must be > 0, got (",
-                           scale.x(), ", ", scale.y(), ", ", scale.z(), ")");
-      QDGRASP_THROW_UNLESS(mesh.filename.rfind("package://", 0) != 0, urdf_file.string(), ": ", where, " filename '",
-                           mesh.filename, "' uses package://, which qdgrasp does not resolve");
-      fs::path file = mesh.filename;
-      if (file.is_relative()) file = urdf_file.parent_path() / file;
-      shape.file = file.string();
-      shape.mesh = geometry::load_mesh(file, {scale}).merged();
+      const detail::UrdfMeshRef ref =
+          detail::resolve_urdf_mesh(dynamic_cast<const urdf::Mesh&>(*geometry), urdf_file, where);
+      shape.file = ref.file.string();
+      shape.mesh = geometry::load_mesh(ref.file, {ref.scale}).merged();
       break;
     }
   }

@@ -104,13 +104,20 @@ PriorResult AntipodalPrior::do_map(std::span<const double> genes, const PriorSce
   return grasp;
 }
 
+namespace {
+/// L of protocol 4.1 from the two boxes (the scene caches the object's).
+double cube_side(const gripper::Gripper& gripper, const geometry::Aabb& object_box) {
+  return gripper.open_bounds.extent().maxCoeff() + object_box.extent().maxCoeff();
+}
+}  // namespace
+
 double RawPrior::search_cube_side(const gripper::Gripper& gripper, const geometry::ObjectModel& object) {
-  return gripper.open_bounds.extent().maxCoeff() + object.visual_bounds(geometry::Frame::Com).extent().maxCoeff();
+  return cube_side(gripper, object.visual_bounds(geometry::Frame::Com));
 }
 
 PriorResult RawPrior::do_map(std::span<const double> genes, const PriorScene& scene,
                              const gripper::Gripper& gripper) const {
-  const double side = gripper.open_bounds.extent().maxCoeff() + scene.finder_box().extent().maxCoeff();
+  const double side = cube_side(gripper, scene.finder_box());
   const double r = project(genes[0], 0.0, side);
   const double phi = project(genes[1], 0.0, kTwoPi);
   const double theta = project(genes[2], 0.0, std::numbers::pi);
