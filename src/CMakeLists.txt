@@ -47,12 +47,23 @@ qdgrasp_add_component(prior
   SOURCES prior/priors.cpp
   PUBLIC qdgrasp_gripper)
 
-# ---- qdgrasp::eval: the evaluator; for now its FCL + libccd overlap pre-check ----------------
+# ---- qdgrasp::eval: the Evaluator interface, the FCL pre-check, the Bullet back-end ----------
 find_package(fcl REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Debian ships Bullet twice: single precision (pkg-config `bullet`) and double precision
+# (`bullet-float64`, libraries suffixed -float64, BT_USE_DOUBLE_PRECISION). Double is the
+# default: it is what pybullet uses (protocol 2), and the measurements in README.md show what
+# float would gain. btScalar stays inside src/eval/bullet/, so the choice never reaches users.
+option(QDGRASP_BULLET_DOUBLE "Link the double-precision Bullet build (bullet-float64)" ON)
+if(QDGRASP_BULLET_DOUBLE)
+  pkg_check_modules(QDGRASP_BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+else()
+  pkg_check_modules(QDGRASP_BULLET REQUIRED IMPORTED_TARGET bullet)
+endif()
 
 qdgrasp_add_component(eval
-  SOURCES eval/fcl/collision_check.cpp
-  PUBLIC qdgrasp_gripper
-  PRIVATE fcl)
+  SOURCES eval/evaluator.cpp eval/fcl/collision_check.cpp eval/bullet/bullet_evaluator.cpp
+  PUBLIC qdgrasp_prior
+  PRIVATE fcl PkgConfig::QDGRASP_BULLET)
 
 set(QDGRASP_COMPONENT_TARGETS ${QDGRASP_COMPONENT_TARGETS} PARENT_SCOPE)

@@ -51,9 +51,11 @@ target_compile_definitions(qdgrasp_test_gripper PRIVATE
   QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_gripper)
 
-# Evaluator: the FCL overlap pre-check.
-add_executable(qdgrasp_test_eval eval/test_collision_check.cpp)
+# Evaluator: the FCL overlap pre-check and the Bullet back-end.
+add_executable(qdgrasp_test_eval eval/test_collision_check.cpp eval/test_bullet_evaluator.cpp)
 target_link_libraries(qdgrasp_test_eval PRIVATE qdgrasp::eval qdgrasp_catch_main qdgrasp_program_options)
+target_compile_definitions(qdgrasp_test_eval PRIVATE
+  QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_eval)
 
 # Priors: the pose formulas (golden values of protocol 6.3 and 6.5).

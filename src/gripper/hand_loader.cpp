@@ -79,6 +79,32 @@ JointType to_joint_type(const urdf::Joint& joint, const fs::path& urdf_file) {
               "' has a type qdgrasp does not support (floating or planar)");
 }
 
+void read_inertial(const urdf::Link& link, Link& out) {
+  if (!link.inertial) return;
+  out.has_inertial = true;
+  out.mass = link.inertial->mass;
+  out.inertial_origin = to_isometry(link.inertial->origin);
+}
+
+Joint to_joint(const urdf::Joint& source, const fs::path& file) {
+  Joint joint;
+  joint.name = source.name;
+  joint.type = to_joint_type(source, file);
+  joint.origin = to_isometry(source.parent_to_joint_origin_transform);
+  if (joint.movable()) {
+    const Vector3 axis(source.axis.x, source.axis.y, source.axis.z);
+    QDGRASP_THROW_UNLESS(axis.norm() > 0.0, file.string(), ": joint '", joint.name, "' has a zero <axis>");
+    joint.axis = axis.normalized();
+  }
+  if (source.limits) {
+    joint.lower = source.limits->lower;
+    joint.upper = source.limits->upper;
+    joint.effort = source.limits->effort;
+    joint.velocity = source.limits->velocity;
+  }
+  return joint;
+}
+
 
 }  // namespace
 
@@ -98,10 +124,7 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
     Link out;
     out.name = link.name;
     out.parent_joint = parent_joint;
-    if (link.inertial) {
-      out.mass = link.inertial->mass;
-      out.inertial_origin = to_isometry(link.inertial->origin);
-    }
+    read_inertial(link, out);
     for (const auto& c : link.collision_array) {
       out.collision.push_back(to_shape(c->geometry, c->origin, file, "link '" + link.name + "' <collision>"));
     }
@@ -113,22 +136,8 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
     const int link_index = static_cast<int>(hand.links.size());
     hand.links.push_back(std::move(out));
     for (const auto& child_joint : link.child_joints) {
-      Joint joint;
-      joint.name = child_joint->name;
-      joint.type = to_joint_type(*child_joint, file);
+      Joint joint = to_joint(*child_joint, file);
       joint.parent_link = link_index;
-      joint.origin = to_isometry(child_joint->parent_to_joint_origin_transform);
-      if (joint.movable()) {
-        const Vector3 axis(child_joint->axis.x, child_joint->axis.y, child_joint->axis.z);
-        QDGRASP_THROW_UNLESS(axis.norm() > 0.0, file.string(), ": joint '", joint.name, "' has a zero <axis>");
-        joint.axis = axis.normalized();
-      }
-      if (child_joint->limits) {
-        joint.lower = child_joint->limits->lower;
-        joint.upper = child_joint->limits->upper;
-        joint.effort = child_joint->limits->effort;
-        joint.velocity = child_joint->limits->velocity;
-      }
       const int joint_index = static_cast<int>(hand.joints.size());
       hand.joints.push_back(joint);
       const urdf::LinkConstSharedPtr child = model->getLink(child_joint->child_link_name);
@@ -154,6 +163,19 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
                            "', which is not below base_link '", base_name, "'");
       joint.mimic = Mimic{leader, source->mimic->multiplier, source->mimic->offset};
     }
+  }
+  // The mount chain: from the base up to the URDF root, stored root first.
+  for (urdf::LinkConstSharedPtr link = base; link->getParent() != nullptr; link = link->getParent()) {
+    QDGRASP_THROW_UNLESS(link->parent_joint != nullptr, file.string(), ": link '", link->name, "' has no parent joint");
+    hand.mount_joints.insert(hand.mount_joints.begin(), to_joint(*link->parent_joint, file));
+    Link parent;
+    parent.name = link->getParent()->name;
+    read_inertial(*link->getParent(), parent);
+    hand.mount_links.insert(hand.mount_links.begin(), std::move(parent));
+  }
+  for (std::size_t k = 0; k < hand.mount_joints.size(); ++k) {
+    hand.mount_joints[k].parent_link = static_cast<int>(k);
+    hand.mount_joints[k].child_link = static_cast<int>(k + 1);  // == mount_links.size(): the base
   }
   hand.finalize();
   return hand;

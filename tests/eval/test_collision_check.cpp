@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include "eval_test_support.hpp"
+
 #include <numbers>
 
 #include "qdgrasp/eval/collision_check.hpp"
@@ -11,13 +13,8 @@ using geometry::Isometry3;
 using geometry::Vector3;
 
 namespace {
-Isometry3 pose(const Vector3& position, const Eigen::Matrix3d& rotation = Eigen::Matrix3d::Identity()) {
-  Isometry3 p = Isometry3::Identity();
-  p.linear() = rotation;
-  p.translation() = position;
-  return p;
-}
-const Eigen::Matrix3d kFingersDown = Eigen::AngleAxisd(std::numbers::pi, Vector3::UnitX()).toRotationMatrix();
+using test::kFingersDown;
+using test::pose;
 }  // namespace
 
 TEST_CASE("Collision pre-check on known separated / touching / penetrating configurations",

@@ -42,6 +42,7 @@ struct Link {
   std::vector<Shape> collision;
   double mass = 0.0;
   Isometry3 inertial_origin = Isometry3::Identity();
+  bool has_inertial = false;  // an <inertial> element was written (pybullet treats both cases apart)
   int parent_joint = -1;  // -1 for the base link
 };
 
@@ -74,6 +75,11 @@ class HandModel {
   std::string source;  // the URDF file
   std::vector<Link> links;    // links[0] is the base; parents come before children
   std::vector<Joint> joints;  // joints[i] has child link i + 1 ... in topological order
+  /// What the URDF holds above the base, root first (the seed's six virtual joints): the
+  /// evaluator builds its mount chain from it. mount_joints[k] leads from mount_links[k] to
+  /// mount_links[k + 1], the last one to the base. Shapes of mount links are not loaded.
+  std::vector<Link> mount_links;
+  std::vector<Joint> mount_joints;
 
   [[nodiscard]] std::size_t dof() const noexcept { return dof_; }
   [[nodiscard]] int link_index(const std::string& link_name) const;

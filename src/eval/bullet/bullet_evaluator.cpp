@@ -1,0 +1,915 @@
+// The Bullet back-end of the evaluator (include/qdgrasp/eval/bullet_evaluator.hpp).
+//
+// Layout of this file: conversions; the Scene (immutable: link table built from the gripper,
+// shape data, the FCL model, the workspace pool); the Workspace (one Bullet world: hand and
+// object multibodies, motors, limits; reset to a clean state per evaluation); the evaluation
+// procedure of protocol 8.1 / 9.
+//
+// Precision: this file is compiled with or without BT_USE_DOUBLE_PRECISION to match the Bullet
+// libraries it links (CMake option QDGRASP_BULLET_DOUBLE); btScalar never leaves this file.
+#include "qdgrasp/eval/bullet_evaluator.hpp"
+
+#include <btBulletDynamicsCommon.h>
+#include <BulletCollision/BroadphaseCollision/btSimpleBroadphase.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+#include "qdgrasp/common/rng.hpp"
+#include "qdgrasp/eval/collision_check.hpp"
+
+namespace qdgrasp::eval {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using gripper::JointType;
+
+// pybullet's gUrdfDefaultCollisionMargin: every URDF shape and link compound gets it.
+constexpr double kUrdfMargin = 0.001;
+// pybullet tessellates a URDF cylinder into a hull of 2 x 32 points (BulletUrdfImporter).
+constexpr int kCylinderSteps = 32;
+// Collision filter groups: the hand collides with the object only (self-collision is off in the
+// seed, so hand-hand pairs never produce contacts; filtering them saves broad-phase work).
+constexpr int kHandGroup = 1 << 6;
+constexpr int kObjectGroup = 1 << 7;
+
+btVector3 bt(const Vector3& v) { return {btScalar(v.x()), btScalar(v.y()), btScalar(v.z())}; }
+btQuaternion bt(const Eigen::Quaterniond& q) { return {btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w())}; }
+btTransform bt(const Isometry3& t) { return btTransform(bt(Eigen::Quaterniond(t.rotation()).normalized()), bt(Vector3(t.translation()))); }
+Vector3 eigen(const btVector3& v) { return {double(v.x()), double(v.y()), double(v.z())}; }
+Eigen::Quaterniond eigen(const btQuaternion& q) { return {double(q.w()), double(q.x()), double(q.y()), double(q.z())}; }
+Isometry3 eigen(const btTransform& t) {
+  Isometry3 out = Isometry3::Identity();
+  out.linear() = eigen(t.getRotation()).normalized().toRotationMatrix();
+  out.translation() = eigen(t.getOrigin());
+  return out;
+}
+
+Displacement displacement(const Isometry3& from, const Isometry3& to) {
+  const Isometry3 delta = from.inverse() * to;
+  return {delta.translation().norm(), Eigen::AngleAxisd(delta.rotation()).angle()};
+}
+
+// pybullet's getQuaternionFromEuler: R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d euler_rotation(const Vector3& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Vector3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vector3::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vector3::UnitX()))
+      .toRotationMatrix();
+}
+
+/// One convex collision element of a link, in the link frame.
+struct ShapeData {
+  enum class Kind { Box, Sphere, Hull } kind = Kind::Hull;
+  Isometry3 origin = Isometry3::Identity();
+  Vector3 half_extents = Vector3::Zero();
+  double radius = 0.0;
+  Eigen::Matrix3Xd points;  // Hull
+};
+
+ShapeData shape_data(const gripper::Shape& shape) {
+  ShapeData out;
+  out.origin = shape.origin;
+  switch (shape.kind) {
+    case gripper::Shape::Kind::Box:
+      out.kind = ShapeData::Kind::Box;
+      out.half_extents = 0.5 * shape.box_size;
+      break;
+    case gripper::Shape::Kind::Sphere:
+      out.kind = ShapeData::Kind::Sphere;
+      out.radius = shape.radius;
+      break;
+    case gripper::Shape::Kind::Cylinder: {
+      out.points.resize(3, 2 * kCylinderSteps);
+      for (int i = 0; i < kCylinderSteps; ++i) {
+        const double a = 2.0 * std::numbers::pi * double(i) / kCylinderSteps;
+        const double x = shape.radius * std::sin(a), y = shape.radius * std::cos(a);
+        out.points.col(2 * i) = Vector3(x, y, 0.5 * shape.length);
+        out.points.col(2 * i + 1) = Vector3(x, y, -0.5 * shape.length);
+      }
+      break;
+    }
+    case gripper::Shape::Kind::Mesh:
+      // pybullet makes one convex hull of every vertex of an .stl / .dae (protocol 2).
+      out.points = shape.mesh.vertices;
+      break;
+  }
+  return out;
+}
+
+/// One Bullet link of the hand multibody (mount links first, then the hand's links).
+struct LinkData {
+  std::string name;
+  int parent = -1;  // Bullet link index, -1 = the fixed base
+  JointType type = JointType::Fixed;
+  double mass = 1.0;
+  bool has_inertial = false;
+  Isometry3 inertial = Isometry3::Identity();      // COM frame in the link frame
+  Isometry3 joint_origin = Isometry3::Identity();  // joint frame in the parent link frame
+  Vector3 axis = Vector3::UnitX();
+  bool limited = false;
+  double lower = 0.0, upper = 0.0;
+  std::vector<ShapeData> shapes;
+  int hand_link = -1;    // index into HandModel::links, -1 for a mount link
+  int q_index = -1;      // hand configuration entry, -1 for fixed and mount joints
+  int mount_joint = -1;  // 0..5 for the mount chain's joints
+  bool finger = false;
+};
+
+/// The seed's mount chain (protocol 2): translation x, y, z then rotation x, y, z, identity
+/// origins. Returns true when the URDF's chain has exactly this form.
+bool is_seed_mount_chain(const gripper::HandModel& hand) {
+  if (hand.mount_joints.size() != 6) return false;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const auto& j = hand.mount_joints[k];
+    const JointType want = k < 3 ? JointType::Prismatic : JointType::Revolute;
+    const bool type_ok = j.type == want || (k >= 3 && j.type == JointType::Continuous);
+    if (!type_ok || !j.axis.isApprox(Vector3::Unit(Eigen::Index(k % 3)), 1e-9) ||
+        !j.origin.matrix().isApprox(Isometry3::Identity().matrix(), 1e-12)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// A btCompoundShape of a link's shapes, children placed in the link's COM frame, with
+/// pybullet's margins. The caller owns the children (deleted by delete_compound).
+btCompoundShape* make_compound(const std::vector<ShapeData>& shapes, const Isometry3& com_in_link, double margin) {
+  auto* compound = new btCompoundShape();
+  compound->setMargin(btScalar(margin));
+  const Isometry3 link_in_com = com_in_link.inverse();
+  for (const ShapeData& s : shapes) {
+    btCollisionShape* child = nullptr;
+    switch (s.kind) {
+      case ShapeData::Kind::Box: child = new btBoxShape(bt(s.half_extents)); break;
+      case ShapeData::Kind::Sphere: child = new btSphereShape(btScalar(s.radius)); break;
+      case ShapeData::Kind::Hull: {
+        auto* hull = new btConvexHullShape();
+        for (Eigen::Index c = 0; c < s.points.cols(); ++c) hull->addPoint(bt(Vector3(s.points.col(c))), false);
+        hull->optimizeConvexHull();  // pybullet keeps only the hull's vertices
+        // The cached local AABB includes the margin: set the margin first, then recompute (the
+        // default margin of 0.04 would inflate the AABB, and with it the inertia, protocol 3.3).
+        hull->setMargin(btScalar(kUrdfMargin));
+        hull->recalcLocalAabb();
+        child = hull;
+        break;
+      }
+    }
+    if (s.kind != ShapeData::Kind::Sphere) child->setMargin(btScalar(kUrdfMargin));
+    compound->addChildShape(bt(link_in_com * s.origin), child);
+  }
+  return compound;
+}
+
+void delete_compound(btCompoundShape* compound) {
+  if (compound == nullptr) return;
+  for (int i = compound->getNumChildShapes() - 1; i >= 0; --i) delete compound->getChildShape(i);
+  delete compound;
+}
+
+/// pybullet's inertia rule (protocol 2, 3.1): box inertia of the collision compound's AABB for
+/// a link with <inertial>, (1, 1, 1) without one.
+btVector3 pybullet_inertia(btCompoundShape& compound, double mass, bool has_inertial) {
+  if (!has_inertial) return {1, 1, 1};
+  btVector3 inertia(0, 0, 0);
+  compound.calculateLocalInertia(btScalar(mass), inertia);
+  return inertia;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+// Scene: what every workspace is built from.
+
+struct BulletEvaluator::Scene {
+  std::shared_ptr<const gripper::Gripper> gripper;
+  std::shared_ptr<const geometry::ObjectModel> object;
+  BulletOptions options;
+  std::shared_ptr<const CollisionModel> collision_model;
+
+  LinkData root;                  // the fixed base (the URDF root, or a synthetic one)
+  std::vector<LinkData> links;    // Bullet links in order
+  int mount_count = 6;            // mount joints = Bullet links 0..5; link 5 is the hand base
+  std::vector<int> bullet_of_hand_link;
+  std::vector<std::vector<ShapeData>> object_parts;  // one hull each, in the COM frame
+  bool mount_from_urdf = false;
+  std::vector<int> actuated_link;  // Bullet link of each actuated joint of the description
+  Eigen::VectorXd open_q;          // Gripper::open_configuration()
+
+  std::mutex pool_mutex;
+  std::vector<std::unique_ptr<Workspace>> pool;
+
+  Scene(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o, BulletOptions opt);
+  [[nodiscard]] int hand_base_link() const noexcept { return mount_count - 1; }
+  /// Bullet's rotation parent COM -> hand base COM with an extra rotation `extra` between the
+  /// mount chain's end and the hand (identity: the seed's base-frame shakes; the grasp rotation
+  /// for world-frame shakes): (I_p^T * J * extra * I_c)^T with the inertial and joint rotations.
+  [[nodiscard]] btQuaternion hand_base_rotation(const Eigen::Matrix3d& extra) const {
+    const LinkData& l = links[std::size_t(hand_base_link())];
+    const LinkData& p = links[std::size_t(l.parent)];
+    const Eigen::Matrix3d child_in_parent =
+        p.inertial.rotation().transpose() * l.joint_origin.rotation() * extra * l.inertial.rotation();
+    return bt(Eigen::Quaterniond(Eigen::Matrix3d(child_in_parent.transpose())));
+  }
+  std::unique_ptr<Workspace> acquire();
+  void release(std::unique_ptr<Workspace> w);
+};
+
+BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
+                              BulletOptions opt)
+    : gripper(std::move(g)), object(std::move(o)), options(std::move(opt)) {
+  QDGRASP_THROW_UNLESS(gripper != nullptr, "BulletEvaluator: no gripper");
+  QDGRASP_THROW_UNLESS(object != nullptr, "BulletEvaluator: no object");
+  options.validate();
+  object->validate();
+  const gripper::HandModel& hand = gripper->hand;
+  collision_model = std::make_shared<const CollisionModel>(hand, *object);
+
+  // Mount chain: the URDF's own when it is the seed's 6-DoF chain (its link masses and
+  // <inertial> flags shape the shakes), else a synthetic one like the Panda URDF's (1 kg links).
+  mount_from_urdf = is_seed_mount_chain(hand);
+  if (mount_from_urdf) {
+    const auto& root_link = hand.mount_links.front();
+    root.name = root_link.name;
+    root.mass = root_link.has_inertial ? root_link.mass : 1.0;
+    root.has_inertial = root_link.has_inertial;
+    root.inertial = root_link.inertial_origin;
+  } else {
+    root.name = "mount_base";
+    root.has_inertial = true;
+  }
+  for (int k = 0; k < 6; ++k) {
+    LinkData l;
+    l.parent = k - 1;
+    l.mount_joint = k;
+    l.type = k < 3 ? JointType::Prismatic : JointType::Revolute;
+    l.axis = Vector3::Unit(k % 3);
+    if (mount_from_urdf) {
+      l.joint_origin = hand.mount_joints[std::size_t(k)].origin;
+      if (k < 5) {
+        const auto& ml = hand.mount_links[std::size_t(k) + 1];
+        l.name = ml.name;
+        l.has_inertial = ml.has_inertial;
+        l.mass = ml.has_inertial ? ml.mass : 1.0;
+        l.inertial = ml.inertial_origin;
+      }
+    } else {
+      l.name = "mount_" + std::to_string(k);
+      l.has_inertial = true;
+    }
+    links.push_back(std::move(l));
+  }
+  // Link 5 (child of the last mount joint) is the hand's base link: fill it from the hand.
+  bullet_of_hand_link.assign(hand.links.size(), -1);
+  for (std::size_t h = 0; h < hand.links.size(); ++h) {
+    const gripper::Link& src = hand.links[h];
+    LinkData& l = h == 0 ? links[5] : links.emplace_back();
+    const int index = h == 0 ? 5 : int(links.size()) - 1;
+    bullet_of_hand_link[h] = index;
+    l.name = src.name;
+    l.hand_link = int(h);
+    l.has_inertial = src.has_inertial;
+    l.mass = src.has_inertial ? src.mass : 1.0;
+    l.inertial = src.inertial_origin;
+    for (const auto& s : src.collision) l.shapes.push_back(shape_data(s));
+    if (h > 0) {
+      const gripper::Joint& j = hand.joints[std::size_t(src.parent_joint)];
+      l.parent = bullet_of_hand_link[std::size_t(j.parent_link)];
+      l.type = j.type == JointType::Continuous ? JointType::Revolute : j.type;
+      l.joint_origin = j.origin;
+      l.axis = j.axis;
+      l.q_index = j.q_index;
+      // pybullet adds a joint-limit constraint only when lower <= upper (protocol 2; several
+      // hands write the closed value in `lower` on purpose) and never for continuous joints.
+      l.limited = (j.type == JointType::Revolute || j.type == JointType::Prismatic) && j.lower <= j.upper;
+      l.lower = j.lower;
+      l.upper = j.upper;
+    }
+  }
+  for (const LinkData& l : links) {
+    QDGRASP_THROW_UNLESS(l.type == JointType::Fixed || l.mass > 0.0, hand.source, ": link '", l.name,
+                         "' moves but has mass ", l.mass, "; Bullet needs a positive mass for a moving link");
+  }
+  for (const auto& a : gripper->description.actuated_joints) {
+    const auto it = std::find_if(links.begin(), links.end(), [&](const LinkData& l) { return l.q_index == a.q_index; });
+    QDGRASP_THROW_UNLESS(it != links.end(), gripper->description_file, ": actuated joint '", a.name, "' not found");
+    actuated_link.push_back(int(it - links.begin()));
+  }
+  open_q = gripper->open_configuration();
+  for (int f : gripper->finger_link_indices) links[std::size_t(bullet_of_hand_link[std::size_t(f)])].finger = true;
+  for (const auto& part : object->collision_parts) {
+    ShapeData s;
+    s.points = part.vertices;
+    object_parts.push_back({s});
+  }
+  for (const ShakeSpec& shake : options.shakes) {
+    QDGRASP_THROW_UNLESS(shake.mount_joint >= 0 && shake.mount_joint < mount_count, "BulletOptions: shake '", shake.name,
+                         "' mount_joint must be in [0, 5], got ", shake.mount_joint);
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Workspace: one Bullet world, built once, reset per evaluation.
+
+struct BulletEvaluator::Workspace {
+  const Scene& scene;
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btHashedOverlappingPairCache> pair_cache;
+  std::unique_ptr<btSimpleBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::unique_ptr<btMultiBody> hand;
+  std::unique_ptr<btMultiBody> object;
+  std::vector<btCompoundShape*> compounds;  // owned (children too)
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;  // per Bullet link, null if fixed
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  btMultiBodyLinkCollider* object_collider = nullptr;
+  CollisionChecker checker;
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+
+  explicit Workspace(const Scene& s);
+  ~Workspace();
+
+  void reset(const Isometry3& base_pose, const Eigen::VectorXd& q, const Isometry3& object_pose, double rolling,
+             double spinning);
+  void position_control(int link, double target, double kp, double kd, double max_velocity, double force) const;
+  struct Contacts {
+    bool hand = false, finger = false, penetrating = false;
+  };
+  [[nodiscard]] Contacts contacts() const;
+  [[nodiscard]] bool state_ok() const;
+  [[nodiscard]] Eigen::VectorXd joints() const;
+  [[nodiscard]] Isometry3 object_pose() const { return eigen(object->getBaseWorldTransform()); }
+  [[nodiscard]] Isometry3 hand_base_pose() const {
+    const int link = scene.hand_base_link();
+    const btMatrix3x3 frame = hand->localFrameToWorld(link, btMatrix3x3::getIdentity());
+    Isometry3 com = Isometry3::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) com.linear()(r, c) = double(frame[r][c]);
+    }
+    com.translation() = eigen(hand->localPosToWorld(link, btVector3(0, 0, 0)));
+    return com * scene.links[std::size_t(link)].inertial.inverse();
+  }
+};
+
+BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.collision_model) {
+  const BulletOptions& opt = s.options;
+  config = std::make_unique<btDefaultCollisionConfiguration>();
+  dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
+  pair_cache = std::make_unique<btHashedOverlappingPairCache>();
+  // The simple broad phase keeps the exact AABBs of this step (no fattened, history-dependent
+  // volumes as in the DBVT), so the pair set, and with it the order of contact manifolds the
+  // solver sees, is a function of the current state only: a precondition of the clean reset.
+  const int proxies = int(s.links.size()) + 4;
+  broadphase = std::make_unique<btSimpleBroadphase>(proxies, pair_cache.get());
+  solver = std::make_unique<btMultiBodyConstraintSolver>();
+  world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(), config.get());
+  // pybullet's world (PhysicsServerCommandProcessor::createEmptyDynamicsWorld) + the seed's
+  // deterministicOverlappingPairs (protocol 2).
+  world->setGravity(bt(opt.gravity));
+  btContactSolverInfo& info = world->getSolverInfo();
+  info.m_erp2 = 0.08;
+  info.m_frictionERP = 0.2;
+  info.m_linearSlop = btScalar(0.00001);
+  info.m_numIterations = opt.solver_iterations;
+  info.m_minimumSolverBatchSize = 0;
+  info.m_warmstartingFactor = 0.1;
+  info.m_leastSquaresResidualThreshold = btScalar(1e-7);
+  info.m_timeStep = btScalar(opt.time_step);
+  world->getDispatchInfo().m_deterministicOverlappingPairs = true;
+
+  // Object first (the seed loads it before the gripper): a floating-base multibody without
+  // links, its collider the compound of the convex parts (pybullet nests the V-HACD groups in a
+  // second compound; its extra margin only widens the AABB the inertia is taken from, so it is
+  // folded into the outer compound's margin).
+  {
+    std::vector<ShapeData> parts;
+    for (const auto& p : s.object_parts) parts.push_back(p.front());
+    btCompoundShape* compound = make_compound(parts, Isometry3::Identity(), 2.0 * kUrdfMargin);
+    compounds.push_back(compound);
+    const btVector3 inertia = pybullet_inertia(*compound, s.object->mass, true);
+    object = std::make_unique<btMultiBody>(0, btScalar(s.object->mass), inertia, false, false);
+    object->setBaseWorldTransform(btTransform::getIdentity());
+    object->finalizeMultiDof();
+    auto collider = std::make_unique<btMultiBodyLinkCollider>(object.get(), -1);
+    collider->setCollisionShape(compound);
+    collider->setWorldTransform(btTransform::getIdentity());
+    object->setBaseCollider(collider.get());
+    object_collider = collider.get();
+    world->addMultiBody(object.get());
+    world->addCollisionObject(collider.get(), kObjectGroup, kHandGroup);
+    colliders.push_back(std::move(collider));
+  }
+
+  // Hand: fixed base, mount links, hand links (pybullet's URDF2Bullet conventions: a link's
+  // Bullet frame is its COM frame; joint data are expressed between COM frames).
+  const int n = int(s.links.size());
+  {
+    btCompoundShape* root_compound = make_compound({}, s.root.inertial, kUrdfMargin);
+    const btVector3 root_inertia = pybullet_inertia(*root_compound, s.root.mass, s.root.has_inertial);
+    delete_compound(root_compound);
+    hand = std::make_unique<btMultiBody>(n, btScalar(s.root.mass), root_inertia, true, false);
+  }
+  hand->setBaseWorldTransform(bt(s.root.inertial));
+  std::vector<btCompoundShape*> link_compounds(std::size_t(n), nullptr);
+  for (int i = 0; i < n; ++i) {
+    const LinkData& l = s.links[std::size_t(i)];
+    const LinkData& parent = l.parent < 0 ? s.root : s.links[std::size_t(l.parent)];
+    btCompoundShape* compound = make_compound(l.shapes, l.inertial, kUrdfMargin);
+    const btVector3 inertia = pybullet_inertia(*compound, l.mass, l.has_inertial);
+    if (l.shapes.empty()) {
+      delete_compound(compound);  // pybullet's empty compound collides with nothing
+    } else {
+      link_compounds[std::size_t(i)] = compound;
+      compounds.push_back(compound);
+    }
+    const Isometry3 in_a = parent.inertial.inverse() * l.joint_origin;  // joint frame in parent COM
+    const Isometry3 in_b = l.inertial.inverse();                         // link frame in link COM
+    const btQuaternion rot_parent_to_this = bt(Eigen::Quaterniond(in_b.rotation() * in_a.rotation().transpose()));
+    const btVector3 axis = bt(Vector3(in_b.rotation() * l.axis));
+    const btVector3 parent_com_to_pivot = bt(Vector3(in_a.translation()));
+    const btVector3 pivot_to_com = bt(Vector3(-in_b.translation()));
+    const btScalar mass = btScalar(l.mass);
+    switch (l.type) {
+      case JointType::Prismatic:
+        hand->setupPrismatic(i, mass, inertia, l.parent, rot_parent_to_this, axis, parent_com_to_pivot, pivot_to_com, true);
+        break;
+      case JointType::Revolute:
+      case JointType::Continuous:
+        hand->setupRevolute(i, mass, inertia, l.parent, rot_parent_to_this, axis, parent_com_to_pivot, pivot_to_com, true);
+        break;
+      case JointType::Fixed:
+        hand->setupFixed(i, mass, inertia, l.parent, rot_parent_to_this, parent_com_to_pivot, pivot_to_com, true);
+        break;
+    }
+  }
+  hand->setHasSelfCollision(false);
+  hand->finalizeMultiDof();
+  world->addMultiBody(hand.get());
+  for (int i = 0; i < n; ++i) {
+    if (link_compounds[std::size_t(i)] == nullptr) continue;
+    auto collider = std::make_unique<btMultiBodyLinkCollider>(hand.get(), i);
+    collider->setCollisionShape(link_compounds[std::size_t(i)]);
+    hand->getLink(i).m_collider = collider.get();
+    world->addCollisionObject(collider.get(), kHandGroup, kObjectGroup);
+    colliders.push_back(std::move(collider));
+  }
+  // pybullet gives every revolute / prismatic joint a velocity motor (createJointMotors) and a
+  // limit constraint when lower <= upper. The mount joints' limits (+-100 .. 1000) are never
+  // reached, and a limit row that is never active applies no impulse, so they are left out.
+  motors.resize(std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    const LinkData& l = s.links[std::size_t(i)];
+    if (l.type == JointType::Fixed) continue;
+    motors[std::size_t(i)] = std::make_unique<btMultiBodyJointMotor>(hand.get(), i, 0, btScalar(0), btScalar(1));
+    world->addMultiBodyConstraint(motors[std::size_t(i)].get());
+    motors[std::size_t(i)]->finalizeMultiDof();
+    if (l.limited) {
+      limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(hand.get(), i, btScalar(l.lower), btScalar(l.upper)));
+      world->addMultiBodyConstraint(limits.back().get());
+      limits.back()->finalizeMultiDof();
+    }
+  }
+  for (auto& c : colliders) c->setActivationState(DISABLE_DEACTIVATION);
+}
+
+BulletEvaluator::Workspace::~Workspace() {
+  for (auto& l : limits) world->removeMultiBodyConstraint(l.get());
+  for (auto& m : motors) {
+    if (m) world->removeMultiBodyConstraint(m.get());
+  }
+  for (auto& c : colliders) world->removeCollisionObject(c.get());
+  world->removeMultiBody(hand.get());
+  world->removeMultiBody(object.get());
+  for (btCompoundShape* c : compounds) delete_compound(c);
+}
+
+void BulletEvaluator::Workspace::position_control(int link, double target, double kp, double kd, double max_velocity,
+                                                  double force) const {
+  // pybullet's POSITION_CONTROL on a multibody joint (protocol 2).
+  btMultiBodyJointMotor& m = *motors[std::size_t(link)];
+  m.setPositionTarget(btScalar(target), btScalar(kp));
+  m.setVelocityTarget(btScalar(0), btScalar(kd));
+  m.setMaxAppliedImpulse(btScalar(force * scene.options.time_step));
+  m.setRhsClamp(btScalar(max_velocity));
+}
+
+void BulletEvaluator::Workspace::reset(const Isometry3& base_pose, const Eigen::VectorXd& q,
+                                       const Isometry3& object_pose, double rolling, double spinning) {
+  // 1. Contact state: drop every overlapping pair, which destroys its collision algorithm and
+  // releases its manifold (with the cached points and warm-starting impulses).
+  for (auto& c : colliders) {
+    pair_cache->removeOverlappingPairsContainingProxy(c->getBroadphaseHandle(), dispatcher.get());
+  }
+  solver->setRandSeed(0);
+
+  // 2. The hand: base at the grasp pose; in world-axes mode the base keeps the world's
+  // orientation and the grasp rotation moves into the hand base link's fixed offset.
+  const bool world_axes = scene.options.world_shake_axes;
+  Isometry3 mount = base_pose;
+  Eigen::Matrix3d extra = Eigen::Matrix3d::Identity();
+  if (world_axes) {
+    mount.linear().setIdentity();
+    extra = base_pose.rotation();
+  }
+  hand->getLink(scene.hand_base_link()).m_zeroRotParentToThis = scene.hand_base_rotation(extra);
+  hand->setBaseWorldTransform(bt(mount * scene.root.inertial));
+  hand->setBaseVel(btVector3(0, 0, 0));
+  hand->setBaseOmega(btVector3(0, 0, 0));
+  for (int i = 0; i < hand->getNumLinks(); ++i) {
+    const LinkData& l = scene.links[std::size_t(i)];
+    if (l.type == JointType::Fixed) continue;
+    hand->setJointPos(i, btScalar(l.q_index >= 0 ? q[l.q_index] : 0.0));
+    hand->setJointVel(i, btScalar(0));
+  }
+  hand->clearForcesAndTorques();
+  hand->clearConstraintForces();
+  hand->clearVelocities();
+  hand->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+
+  // 3. The object, at rest, with this evaluation's friction (DR trials change rolling and
+  // spinning; protocol 9 fixed: nothing leaks into the next evaluation).
+  object->setBaseWorldTransform(bt(object_pose));
+  object->setBaseVel(btVector3(0, 0, 0));
+  object->setBaseOmega(btVector3(0, 0, 0));
+  object->clearForcesAndTorques();
+  object->clearConstraintForces();
+  object->clearVelocities();
+  object->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+  object_collider->setFriction(btScalar(scene.options.lateral_friction));
+  object_collider->setRollingFriction(btScalar(rolling));
+  object_collider->setSpinningFriction(btScalar(spinning));
+
+  // 4. Motors back to pybullet's defaults: velocity 0 with gain 1, max impulse 1, no clamp.
+  for (auto& m : motors) {
+    if (!m) continue;
+    m->setPositionTarget(btScalar(0), btScalar(0));
+    m->setVelocityTarget(btScalar(0), btScalar(1));
+    m->setMaxAppliedImpulse(btScalar(1));
+    m->setRhsClamp(SIMD_INFINITY);
+  }
+  // 5. A failed evaluation may have disabled a body (Bullet does so for a runaway AABB).
+  for (auto& c : colliders) {
+    c->forceActivationState(DISABLE_DEACTIVATION);
+    c->setDeactivationTime(0);
+    c->setInterpolationWorldTransform(c->getWorldTransform());
+  }
+  hand->wakeUp();
+  object->wakeUp();
+}
+
+BulletEvaluator::Workspace::Contacts BulletEvaluator::Workspace::contacts() const {
+  // pybullet's getContactPoints reports every point of every manifold, including points at a
+  // small positive distance (protocol 8.1 step 7); only hand-object pairs exist here.
+  Contacts out;
+  const int count = dispatcher->getNumManifolds();
+  for (int m = 0; m < count; ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    if (manifold->getNumContacts() == 0) continue;
+    const auto* a = btMultiBodyLinkCollider::upcast(manifold->getBody0());
+    const auto* b = btMultiBodyLinkCollider::upcast(manifold->getBody1());
+    const btMultiBodyLinkCollider* hand_side = (a != nullptr && a->m_multiBody == hand.get()) ? a : b;
+    if (hand_side == nullptr || hand_side->m_multiBody != hand.get()) continue;
+    out.hand = true;
+    if (hand_side->m_link >= 0 && scene.links[std::size_t(hand_side->m_link)].finger) out.finger = true;
+    for (int p = 0; p < manifold->getNumContacts(); ++p) {
+      if (manifold->getContactPoint(p).getDistance() < 0) out.penetrating = true;
+    }
+  }
+  return out;
+}
+
+bool BulletEvaluator::Workspace::state_ok() const {
+  const double limit = scene.options.max_distance;
+  const auto ok_vec = [limit](const btVector3& v) {
+    return std::isfinite(double(v.x())) && std::isfinite(double(v.y())) && std::isfinite(double(v.z())) &&
+           double(v.length()) < limit;
+  };
+  if (!ok_vec(object->getBasePos()) || !ok_vec(object->getBaseVel() * btScalar(scene.options.time_step))) return false;
+  for (int i = 0; i < hand->getNumLinks(); ++i) {
+    if (hand->getLink(i).m_dofCount == 0) continue;
+    const double qi = double(hand->getJointPos(i));
+    if (!std::isfinite(qi) || std::abs(qi) > limit || !std::isfinite(double(hand->getJointVel(i)))) return false;
+  }
+  return true;
+}
+
+Eigen::VectorXd BulletEvaluator::Workspace::joints() const {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(Eigen::Index(scene.gripper->hand.dof()));
+  for (int i = 0; i < hand->getNumLinks(); ++i) {
+    const int qi = scene.links[std::size_t(i)].q_index;
+    if (qi >= 0) q[qi] = double(hand->getJointPos(i));
+  }
+  return q;
+}
+
+std::unique_ptr<BulletEvaluator::Workspace> BulletEvaluator::Scene::acquire() {
+  {
+    const std::lock_guard lock(pool_mutex);
+    if (!pool.empty()) {
+      auto w = std::move(pool.back());
+      pool.pop_back();
+      return w;
+    }
+  }
+  return std::make_unique<Workspace>(*this);
+}
+
+void BulletEvaluator::Scene::release(std::unique_ptr<Workspace> w) {
+  const std::lock_guard lock(pool_mutex);
+  pool.push_back(std::move(w));
+}
+
+// ------------------------------------------------------------------------------------------
+// The evaluation procedure.
+
+namespace {
+
+/// Returns a workspace to the pool on every path out of an evaluation.
+struct Lease {
+  BulletEvaluator::Scene& scene;
+  std::unique_ptr<BulletEvaluator::Workspace> w;
+  explicit Lease(BulletEvaluator::Scene& s) : scene(s), w(s.acquire()) {}
+  ~Lease() { scene.release(std::move(w)); }
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  BulletEvaluator::Workspace* operator->() const { return w.get(); }
+  BulletEvaluator::Workspace& operator*() const { return *w; }
+};
+
+/// One simulated trial (protocol 8.1 steps 3-9) from a clean state.
+struct Trial {
+  Status status = Status::NoContact;
+  bool touched = false;
+  bool success = false;
+  int fitness = 0;
+  int steps = 0;
+  std::vector<ShakeResult> shakes;
+  Eigen::VectorXd joints_after;
+  Displacement closing;
+  double closing_time = 0, shaking_time = 0, stepping = 0;
+  std::string message;
+};
+
+}  // namespace
+
+void BulletOptions::validate() const {
+  QDGRASP_THROW_UNLESS(std::isfinite(time_step) && time_step > 0.0, "BulletOptions: time_step must be > 0, got ", time_step);
+  QDGRASP_THROW_UNLESS(solver_iterations > 0, "BulletOptions: solver_iterations must be > 0, got ", solver_iterations);
+  QDGRASP_THROW_UNLESS(gravity.allFinite(), "BulletOptions: gravity must be finite");
+  QDGRASP_THROW_UNLESS(closing_steps > 0, "BulletOptions: closing_steps must be > 0, got ", closing_steps);
+  QDGRASP_THROW_UNLESS(steps_per_target > 0, "BulletOptions: steps_per_target must be > 0, got ", steps_per_target);
+  for (const double f : {lateral_friction, rolling_friction, spinning_friction}) {
+    QDGRASP_THROW_UNLESS(std::isfinite(f) && f >= 0.0, "BulletOptions: frictions must be >= 0, got ", f);
+  }
+  QDGRASP_THROW_UNLESS(hold_max_velocity > 0.0, "BulletOptions: hold_max_velocity must be > 0, got ", hold_max_velocity);
+  QDGRASP_THROW_UNLESS(max_distance > 0.0, "BulletOptions: max_distance must be > 0, got ", max_distance);
+  for (const ShakeSpec& s : shakes) {
+    QDGRASP_THROW_UNLESS(s.mount_joint >= 0 && s.mount_joint < 6, "BulletOptions: shake '", s.name,
+                         "' mount_joint must be in [0, 5], got ", s.mount_joint);
+    QDGRASP_THROW_UNLESS(std::isfinite(s.amplitude) && s.force > 0.0 && s.max_velocity > 0.0, "BulletOptions: shake '",
+                         s.name, "' needs a finite amplitude and positive force and max_velocity");
+  }
+  const DomainRandomisation& dr = domain_randomisation;
+  QDGRASP_THROW_UNLESS(dr.trials >= 0, "BulletOptions: domain_randomisation.trials must be >= 0, got ", dr.trials);
+  QDGRASP_THROW_UNLESS(dr.position_sd >= 0.0 && dr.orientation_sd >= 0.0,
+                       "BulletOptions: domain_randomisation standard deviations must be >= 0");
+  QDGRASP_THROW_UNLESS(dr.rolling_friction_min >= 0.0 && dr.rolling_friction_min <= dr.rolling_friction_max,
+                       "BulletOptions: domain_randomisation rolling friction range [", dr.rolling_friction_min, ", ",
+                       dr.rolling_friction_max, "] is not ordered and >= 0");
+  QDGRASP_THROW_UNLESS(dr.spinning_friction_min >= 0.0 && dr.spinning_friction_min <= dr.spinning_friction_max,
+                       "BulletOptions: domain_randomisation spinning friction range [", dr.spinning_friction_min, ", ",
+                       dr.spinning_friction_max, "] is not ordered and >= 0");
+}
+
+BulletEvaluator::BulletEvaluator(std::shared_ptr<const gripper::Gripper> gripper,
+                                 std::shared_ptr<const geometry::ObjectModel> object, BulletOptions options)
+    : scene_(std::make_unique<Scene>(std::move(gripper), std::move(object), std::move(options))) {
+  // Build one workspace now: errors in the scene surface here, not in the first evaluation.
+  scene_->release(std::make_unique<Workspace>(*scene_));
+}
+
+BulletEvaluator::~BulletEvaluator() = default;
+
+const BulletOptions& BulletEvaluator::options() const noexcept { return scene_->options; }
+const gripper::Gripper& BulletEvaluator::gripper() const noexcept { return *scene_->gripper; }
+const geometry::ObjectModel& BulletEvaluator::object() const noexcept { return *scene_->object; }
+
+int BulletEvaluator::scalar_bytes() noexcept { return int(sizeof(btScalar)); }
+
+Eigen::VectorXd BulletEvaluator::start_configuration(const prior::Grasp& grasp) const {
+  Eigen::VectorXd q = scene_->gripper->open_configuration();
+  for (const prior::JointValue& j : grasp.initial_joints) q[j.q_index] = j.value;
+  return q;
+}
+
+void BulletEvaluator::check_grasp(const prior::Grasp& grasp) const {
+  Evaluator::check_grasp(grasp);
+  const auto& g = *scene_->gripper;
+  QDGRASP_THROW_UNLESS(grasp.synergy >= 0 && std::size_t(grasp.synergy) < g.description.synergies.size(),
+                       "grasp: synergy ", grasp.synergy, " out of range for ", g.description.name, " (",
+                       g.description.synergies.size(), " synergies)");
+  for (const prior::JointValue& j : grasp.initial_joints) {
+    QDGRASP_THROW_UNLESS(j.q_index >= 0 && std::size_t(j.q_index) < g.hand.dof() && std::isfinite(j.value),
+                         "grasp: initial joint entry ", j.q_index, " = ", j.value, " is not a finite value of a joint of ",
+                         g.description.name);
+  }
+}
+
+Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
+  const Scene& s = *scene_;
+  btCompoundShape* compound = nullptr;
+  btVector3 inertia;
+  if (name == "object") {
+    std::vector<ShapeData> parts;
+    for (const auto& p : s.object_parts) parts.push_back(p.front());
+    compound = make_compound(parts, Isometry3::Identity(), 2.0 * kUrdfMargin);
+    inertia = pybullet_inertia(*compound, s.object->mass, true);
+  } else {
+    const auto it = std::find_if(s.links.begin(), s.links.end(), [&](const LinkData& l) { return l.name == name; });
+    QDGRASP_THROW_UNLESS(it != s.links.end(), "inertia_of: no link '", name, "' in ", s.gripper->description.name);
+    compound = make_compound(it->shapes, it->inertial, kUrdfMargin);
+    inertia = pybullet_inertia(*compound, it->mass, it->has_inertial);
+  }
+  delete_compound(compound);
+  return eigen(inertia);
+}
+
+namespace {
+
+/// Steps the world once, timing it; false when the state went non-finite or ran away.
+bool step(BulletEvaluator::Workspace& w, Trial& t) {
+  const auto start = Clock::now();
+  w.world->stepSimulation(btScalar(w.scene.options.time_step), 0, btScalar(w.scene.options.time_step));
+  t.stepping += seconds_since(start);
+  ++t.steps;
+  if (w.state_ok()) return true;
+  t.status = Status::PhysicsFailure;
+  t.message = "non-finite or runaway state after " + std::to_string(t.steps) + " steps";
+  return false;
+}
+
+/// Protocol 8.1 steps 3 and 6-9 from the state `reset` left (overlap already excluded).
+void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t) {
+  const BulletEvaluator::Scene& s = w.scene;
+  const BulletOptions& opt = s.options;
+  const gripper::GripperDescription& d = s.gripper->description;
+  const Isometry3 object_start = w.object_pose();
+
+  // The seed teleports the hand and steps once before anything else (protocol 8.1 step 3); in a
+  // clean state that step runs the default motors only.
+  if (!step(w, t)) return;
+
+  // Closing (protocol 8.1 step 6): the synergy's joints driven closed, the other actuated joints
+  // held at their start value, the mount joints held at 0. Commands persist, so they are set
+  // once; pybullet re-sends the same values every step.
+  const auto closing_start = Clock::now();
+  const gripper::Synergy& synergy = d.synergies[std::size_t(grasp.synergy)];
+  const Eigen::VectorXd& open = s.open_q;
+  std::vector<bool> closes(d.actuated_joints.size(), false);
+  for (int a : synergy.actuated) closes[std::size_t(a)] = true;
+  for (std::size_t a = 0; a < d.actuated_joints.size(); ++a) {
+    const gripper::ActuatedJoint& j = d.actuated_joints[a];
+    const int link = s.actuated_link[a];
+    const double target = closes[a] ? j.closed : open[j.q_index];
+    w.position_control(link, target, opt.finger_position_gain, opt.finger_velocity_gain, j.velocity, j.force);
+  }
+  for (int k = 0; k < s.mount_count; ++k) {
+    w.position_control(k, 0.0, opt.finger_position_gain, opt.finger_velocity_gain, opt.hold_max_velocity, d.base_hold_force);
+  }
+  for (int i = 0; i < opt.closing_steps; ++i) {
+    if (!t.touched) t.touched = w.contacts().finger;
+    if (!step(w, t)) return;
+  }
+  t.success = w.contacts().finger;
+  t.touched = t.touched || t.success;
+  t.joints_after = w.joints();
+  t.closing = displacement(object_start, w.object_pose());
+  t.closing_time = seconds_since(closing_start);
+  if (!t.success) {
+    t.status = Status::NoContact;
+    return;
+  }
+
+  // Shaking (protocol 8.1 step 8): each shake runs its targets +a, -a, 0 for steps_per_target
+  // steps each and fails as soon as the hand has no contact after a block; the remaining
+  // targets are skipped (they cannot change the outcome), the next shake still runs.
+  const auto shaking_start = Clock::now();
+  t.status = Status::Grasped;
+  for (const ShakeSpec& shake : opt.shakes) {
+    ShakeResult r;
+    r.name = shake.name;
+    const Isometry3 in_hand_start = w.hand_base_pose().inverse() * w.object_pose();
+    const int steps_before = t.steps;
+    r.survived = true;
+    for (const double target : {shake.amplitude, -shake.amplitude, 0.0}) {
+      w.position_control(shake.mount_joint, target, shake.position_gain, shake.velocity_gain, shake.max_velocity,
+                         shake.force);
+      for (int i = 0; i < opt.steps_per_target; ++i) {
+        if (!step(w, t)) return;
+      }
+      ++r.targets_done;
+      if (!w.contacts().hand) {
+        r.survived = false;
+        break;
+      }
+    }
+    r.steps = t.steps - steps_before;
+    r.object_in_hand = displacement(in_hand_start, w.hand_base_pose().inverse() * w.object_pose());
+    t.fitness += r.survived ? 1 : 0;
+    t.shakes.push_back(std::move(r));
+  }
+  t.shaking_time = seconds_since(shaking_start);
+}
+
+}  // namespace
+
+bool BulletEvaluator::bullet_penetrates(const prior::Grasp& grasp) const {
+  check_grasp(grasp);
+  Lease w(*scene_);
+  w->reset(grasp.base_pose, start_configuration(grasp), Isometry3::Identity(), scene_->options.rolling_friction,
+           scene_->options.spinning_friction);
+  Trial t;
+  if (!step(*w, t)) return false;
+  return w->contacts().penetrating;
+}
+
+EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::uint64_t id) const {
+  const Scene& s = *scene_;
+  const BulletOptions& opt = s.options;
+  EvaluationResult out;
+  out.base_pose = grasp.base_pose;
+  out.descriptor = grasp.base_pose.translation();
+  out.synergy = grasp.synergy;
+  out.joints_before = start_configuration(grasp);
+
+  Lease w(*scene_);
+  // Overlap: the FCL pre-check at the start configuration, before any stepping (protocol 0).
+  auto start = Clock::now();
+  const bool overlaps = w->checker.check(grasp.base_pose, out.joints_before, {false, true}).collides;
+  out.time.precheck = seconds_since(start);
+  if (overlaps) {
+    out.status = Status::Overlap;
+    out.joints_after = out.joints_before;
+    return out;
+  }
+  out.is_valid = true;
+
+  start = Clock::now();
+  w->reset(grasp.base_pose, out.joints_before, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
+  out.time.setup = seconds_since(start);
+  Trial nominal;
+  simulate(*w, grasp, nominal);
+  out.status = nominal.status;
+  out.touched = nominal.touched;
+  out.success = nominal.success && nominal.status != Status::PhysicsFailure;
+  out.fitness = nominal.status == Status::PhysicsFailure ? 0 : nominal.fitness;
+  out.shakes = std::move(nominal.shakes);
+  out.joints_after = nominal.joints_after.size() > 0 ? nominal.joints_after : w->joints();
+  out.object_during_closing = nominal.closing;
+  out.steps = nominal.steps;
+  out.message = nominal.message;
+  out.time.closing = nominal.closing_time;
+  out.time.shaking = nominal.shaking_time;
+  out.time.stepping = nominal.stepping;
+
+  // Domain randomisation (protocol 9, fixed): only for a successful nominal grasp; each trial
+  // from a clean state with the object's pose perturbed (a proper rotation) and its rolling and
+  // spinning friction drawn; the noise stream depends on (seed, id) only.
+  const DomainRandomisation& dr = opt.domain_randomisation;
+  if (dr.trials > 0 && out.success) {
+    start = Clock::now();
+    Rng rng = Rng::stream(opt.seed, "dr", id);
+    for (int k = 0; k < dr.trials; ++k) {
+      Isometry3 object_pose = Isometry3::Identity();
+      object_pose.translation() = Vector3(rng.normal(), rng.normal(), rng.normal()) * dr.position_sd;
+      const Vector3 rpy = Vector3(rng.normal(), rng.normal(), rng.normal()) * dr.orientation_sd;
+      object_pose.linear() = euler_rotation(rpy);
+      const double rolling = rng.uniform(dr.rolling_friction_min, dr.rolling_friction_max);
+      const double spinning = rng.uniform(dr.spinning_friction_min, dr.spinning_friction_max);
+      ++out.dr_trials;
+      // The pre-check sees the hand in the perturbed object's frame.
+      if (w->checker.check(object_pose.inverse() * grasp.base_pose, out.joints_before, {false, true}).collides) continue;
+      w->reset(grasp.base_pose, out.joints_before, object_pose, rolling, spinning);
+      Trial t;
+      simulate(*w, grasp, t);
+      out.dr_steps += t.steps;
+      out.time.stepping += t.stepping;
+      if (t.status != Status::PhysicsFailure) out.dr_score += t.fitness;
+    }
+    out.time.domain_randomisation = seconds_since(start);
+  }
+  return out;
+}
+
+}  // namespace qdgrasp::eval

@@ -1,0 +1,337 @@
+// The Bullet evaluator: known outcomes on the built-in models, synergies and gene joints, clean
+// state (order invariance, 1 vs 2 threads), domain randomisation, FCL vs Bullet overlap
+// agreement, failures as data. Few evaluations each: a full evaluation is ~500 steps.
+#include <catch2/catch.hpp>
+
+#include "eval_test_support.hpp"
+
+#include <numbers>
+
+#include "../geometry/test_support.hpp"
+#include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/eval/collision_check.hpp"
+#include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/geometry/object_model.hpp"
+
+using namespace qdgrasp;
+using geometry::Isometry3;
+using geometry::Vector3;
+
+namespace {
+
+using test::kFingersDown;
+using test::pose;
+
+prior::Grasp grasp_at(const Isometry3& base_pose, int synergy = 0) {
+  prior::Grasp g;
+  g.base_pose = base_pose;
+  g.synergy = synergy;
+  return g;
+}
+
+eval::EvaluationRequest request(const prior::Grasp& g, std::uint64_t id = 0) { return {g, id}; }
+
+std::shared_ptr<const gripper::Gripper> builtin_parallel() {
+  static const auto g = std::make_shared<const gripper::Gripper>(gripper::load_gripper_preset("builtin:parallel"));
+  return g;
+}
+std::shared_ptr<const geometry::ObjectModel> builtin(const std::string& name) {
+  return std::make_shared<const geometry::ObjectModel>(geometry::builtin_object(name));
+}
+
+// The centred grasp of the box from above: open fingers straddle its 70 mm sides.
+const Isometry3 kCentred = pose(Vector3(0, 0, 0.13), kFingersDown);
+
+void require_same(const eval::EvaluationResult& a, const eval::EvaluationResult& b) {
+  REQUIRE(a.status == b.status);
+  REQUIRE(a.fitness == b.fitness);
+  REQUIRE(a.touched == b.touched);
+  REQUIRE(a.steps == b.steps);
+  REQUIRE(a.dr_score == b.dr_score);
+  REQUIRE(a.joints_after == b.joints_after);  // bit-identical
+  REQUIRE(a.object_during_closing.translation == b.object_during_closing.translation);
+  REQUIRE(a.shakes.size() == b.shakes.size());
+  for (std::size_t i = 0; i < a.shakes.size(); ++i) {
+    REQUIRE(a.shakes[i].object_in_hand.translation == b.shakes[i].object_in_hand.translation);
+    REQUIRE(a.shakes[i].object_in_hand.rotation == b.shakes[i].object_in_hand.rotation);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("Known outcomes on the built-in parallel gripper and box", "[eval][bullet]") {
+  const eval::BulletEvaluator evaluator(builtin_parallel(), builtin("box"));
+  const auto& g = evaluator.gripper();
+  const int left = g.hand.q_index("left_finger_joint");
+
+  SECTION("a centred parallel grasp survives both shakes") {
+    const auto r = evaluator.evaluate(request(grasp_at(kCentred)));
+    CHECK(r.status == eval::Status::Grasped);
+    CHECK(r.is_valid);
+    CHECK(r.touched);
+    CHECK(r.success);
+    CHECK(r.fitness == 2);
+    REQUIRE(r.shakes.size() == 2);
+    CHECK(r.shakes[0].name == "translation");
+    CHECK(r.shakes[0].survived);
+    CHECK(r.shakes[1].survived);
+    CHECK(r.shakes[0].steps == 3 * 68);
+    // 1 teleport step + 100 closing + 2 x 3 x 68 shaking.
+    CHECK(r.steps == 1 + 100 + 6 * 68);
+    // The fingers stop on the 70 mm box: 35 mm each side, not closed to 0.
+    CHECK(r.joints_before[left] == Approx(0.04));
+    CHECK(r.joints_after[left] == Approx(0.035).margin(0.002));
+    CHECK(r.descriptor == kCentred.translation());
+    CHECK(r.shakes[0].object_in_hand.translation < 0.02);
+    CHECK(r.time.stepping > 0.0);
+    CHECK(r.time.stepping <= r.time.total);
+  }
+  SECTION("a pose inside the object is Overlap, decided before any stepping") {
+    const auto r = evaluator.evaluate(request(grasp_at(pose(Vector3(0, 0, 0.0)))));
+    CHECK(r.status == eval::Status::Overlap);
+    CHECK_FALSE(r.is_valid);
+    CHECK_FALSE(r.success);
+    CHECK(r.steps == 0);
+    CHECK(r.fitness == 0);
+  }
+  SECTION("a pose far away is NoContact, not shaken, fingers closed") {
+    const auto r = evaluator.evaluate(request(grasp_at(pose(Vector3(0, 0, 0.5), kFingersDown))));
+    CHECK(r.status == eval::Status::NoContact);
+    CHECK(r.is_valid);
+    CHECK_FALSE(r.touched);
+    CHECK(r.shakes.empty());
+    CHECK(r.steps == 101);
+    CHECK(r.joints_after[left] == Approx(0.0).margin(1e-3));
+  }
+  SECTION("a prior's Invalid result is InvalidPose with its reason") {
+    const auto r = evaluator.evaluate({prior::Invalid{"no antipodal partner"}, 0});
+    CHECK(r.status == eval::Status::InvalidPose);
+    CHECK(r.message == "no antipodal partner");
+    CHECK_FALSE(r.is_valid);
+  }
+  SECTION("malformed requests are errors naming the field") {
+    CHECK_THROWS_WITH(evaluator.evaluate(request(grasp_at(kCentred, 3))), Catch::Contains("synergy 3"));
+    Isometry3 bad = kCentred;
+    bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH(evaluator.evaluate(request(grasp_at(bad))), Catch::Contains("base_pose"));
+  }
+}
+
+TEST_CASE("Clean state: outcomes do not depend on evaluation order or thread count", "[eval][bullet]") {
+  eval::BulletOptions options;
+  options.domain_randomisation.trials = 2;  // DR noise must follow (seed, id), not the thread
+  options.seed = 7;
+  const eval::BulletEvaluator evaluator(builtin_parallel(), builtin("box"), options);
+  // Jittered copies of the centred grasp (the box leaves 5 mm on each side of the open fingers)
+  // and a few contact-prior poses (mostly overlaps).
+  Rng rng(11);
+  std::vector<eval::EvaluationRequest> requests;
+  for (std::uint64_t i = 0; i < 12; ++i) {
+    const Eigen::Matrix3d roll = Eigen::AngleAxisd(rng.uniform(-0.08, 0.08), Vector3::UnitZ()).toRotationMatrix();
+    const Vector3 jitter(rng.uniform(-0.02, 0.02), rng.uniform(-0.003, 0.003), rng.uniform(-0.02, 0.05));
+    requests.push_back(request(grasp_at(pose(kCentred.translation() + jitter, kFingersDown * roll)), i));
+  }
+  const prior::PriorScene scene(std::make_shared<const geometry::ObjectModel>(evaluator.object()), 3);
+  const auto contact = prior::ContactPrior::contact();
+  while (requests.size() < 16) {
+    Eigen::VectorXd genome(Eigen::Index(contact.genome_size(evaluator.gripper())));
+    for (auto& x : genome) x = rng.uniform(-1.0, 1.0);
+    requests.push_back({contact.map(genome, scene, evaluator.gripper()), requests.size()});
+  }
+  const auto serial = evaluator.evaluate_batch(requests, 1);
+  const auto parallel = evaluator.evaluate_batch(requests, 2);
+  REQUIRE(serial.size() == requests.size());
+  for (std::size_t i = 0; i < requests.size(); ++i) require_same(serial[i], parallel[i]);
+  // Evaluate in reverse order in one workspace: same outcomes.
+  for (std::size_t i = requests.size(); i-- > 0;) require_same(evaluator.evaluate(requests[i]), serial[i]);
+  std::size_t simulated = 0, grasped = 0;
+  for (const auto& r : serial) {
+    simulated += r.is_valid ? 1 : 0;
+    grasped += r.success ? 1 : 0;
+  }
+  INFO(simulated << " simulated, " << grasped << " grasped");
+  CHECK(simulated >= 2);
+  CHECK(grasped >= 1);  // the comparison covered simulated evaluations, not only overlaps
+}
+
+TEST_CASE("A synergy closes only its joints; gene joints set their start values", "[eval][bullet]") {
+  test::ScratchDir dir("synergy");
+  const auto preset = std::filesystem::path(gripper::preset_directory()) / "builtin_parallel";
+  // The built-in URDF with a description of our own: two one-finger synergies, and a variant
+  // where the right finger is a gene joint (as Barrett's spread joints are).
+  const std::string common = "urdf: " + (preset / "builtin_parallel.urdf").string() + R"(
+base_link: palm
+approach_axis: [0, 0, 1]
+roll_axis: [0, 0, 1]
+finger_links: [left_finger, right_finger]
+wrist_palm_offset: 0.058
+standoff: [0.0, 0.046]
+)";
+  const auto synergies = dir.write("two_synergies.yaml", "name: two_synergies\n" + common + R"(
+actuated_joints:
+  - {name: left_finger_joint, open: 0.04, closed: 0.0, force: 100, velocity: 100}
+  - {name: right_finger_joint, open: 0.04, closed: 0.0, force: 100, velocity: 100}
+synergies:
+  - {name: left, joints: [left_finger_joint]}
+  - {name: right, joints: [right_finger_joint]}
+)");
+  const auto genes = dir.write("gene_joint.yaml", "name: gene_joint\n" + common + R"(
+actuated_joints:
+  - {name: left_finger_joint, open: 0.04, closed: 0.0, force: 100, velocity: 100}
+synergies:
+  - {name: close, joints: [left_finger_joint]}
+gene_joints:
+  - {name: right_finger_joint, range: [0.0, 0.04]}
+)");
+  const auto far = pose(Vector3(0, 0, 0.5));
+  {
+    const auto g = std::make_shared<const gripper::Gripper>(gripper::load_gripper(synergies.string()));
+    const eval::BulletEvaluator evaluator(g, builtin("box"));
+    const int left = g->hand.q_index("left_finger_joint"), right = g->hand.q_index("right_finger_joint");
+    const auto r0 = evaluator.evaluate(request(grasp_at(far, 0)));
+    CHECK(r0.joints_after[left] == Approx(0.0).margin(1e-3));
+    CHECK(r0.joints_after[right] == Approx(0.04).margin(1e-3));
+    const auto r1 = evaluator.evaluate(request(grasp_at(far, 1)));
+    CHECK(r1.joints_after[left] == Approx(0.04).margin(1e-3));
+    CHECK(r1.joints_after[right] == Approx(0.0).margin(1e-3));
+  }
+  {
+    const auto g = std::make_shared<const gripper::Gripper>(gripper::load_gripper(genes.string()));
+    const eval::BulletEvaluator evaluator(g, builtin("box"));
+    const int right = g->hand.q_index("right_finger_joint");
+    // Through a prior: the last gene is the gene joint's value, 0.5 -> 0.03 on [0, 0.04].
+    const prior::PriorScene scene(std::make_shared<const geometry::ObjectModel>(evaluator.object()), 1);
+    const auto raw = prior::RawPrior();
+    Eigen::VectorXd genome = Eigen::VectorXd::Zero(Eigen::Index(raw.genome_size(*g)));
+    genome[0] = 1.0;  // r = L: far from the object
+    genome[genome.size() - 1] = 0.5;
+    const auto mapped = raw.map(genome, scene, *g);
+    REQUIRE(prior::is_valid(mapped));
+    const auto r = evaluator.evaluate({mapped, 0});
+    CHECK(r.joints_before[right] == Approx(0.03));
+    CHECK(r.joints_after[right] == Approx(0.03).margin(1e-3));  // held by the default motor
+  }
+}
+
+TEST_CASE("Domain-randomised score: bounds, seeding, and zero noise reproduces the nominal", "[eval][bullet][dr]") {
+  eval::BulletOptions options;
+  options.domain_randomisation.trials = 3;
+  // The box sits 5 mm inside each open finger: with the paper's 30 degrees most trials start in
+  // overlap (0 shakes); a smaller noise lets the trials reach the shakes.
+  options.domain_randomisation.orientation_sd = 0.05;
+  options.domain_randomisation.position_sd = 0.002;
+  options.seed = 5;
+  const eval::BulletEvaluator evaluator(builtin_parallel(), builtin("box"), options);
+  const auto a = evaluator.evaluate(request(grasp_at(kCentred), 42));
+  REQUIRE(a.success);
+  CHECK(a.dr_trials == 3);
+  CHECK(a.dr_score >= 0);
+  CHECK(a.dr_score <= 6);
+  CHECK(a.eta_sim2real() == Approx(a.dr_score / 6.0));
+  CHECK(a.dr_steps > 0);
+  const auto b = evaluator.evaluate(request(grasp_at(kCentred), 42));
+  CHECK(b.dr_score == a.dr_score);
+  CHECK(b.dr_steps == a.dr_steps);
+  // No DR trials for a grasp that is not a success.
+  const auto miss = evaluator.evaluate(request(grasp_at(pose(Vector3(0, 0, 0.5), kFingersDown)), 42));
+  CHECK(miss.dr_trials == 0);
+  CHECK(miss.dr_score == 0);
+
+  eval::BulletOptions still = options;
+  still.domain_randomisation.position_sd = 0.0;
+  still.domain_randomisation.orientation_sd = 0.0;
+  still.domain_randomisation.rolling_friction_min = still.domain_randomisation.rolling_friction_max = 0.01;
+  still.domain_randomisation.spinning_friction_min = still.domain_randomisation.spinning_friction_max = 0.1;
+  const eval::BulletEvaluator quiet(builtin_parallel(), builtin("box"), still);
+  const auto n = quiet.evaluate(request(grasp_at(kCentred), 1));
+  CHECK(n.dr_score == 3 * n.fitness);
+  CHECK(n.dr_steps == 3 * n.steps);
+}
+
+TEST_CASE("FCL pre-check and Bullet's penetration test agree on random contact-prior poses", "[eval][bullet]") {
+  const auto check_agreement = [](std::shared_ptr<const gripper::Gripper> g,
+                                  std::shared_ptr<const geometry::ObjectModel> object, int n) {
+    const eval::BulletEvaluator evaluator(g, object);
+    const prior::PriorScene scene(object, 2);
+    const auto contact = prior::ContactPrior::contact();
+    Rng rng(3);
+    int agree = 0, overlaps = 0;
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd genome(Eigen::Index(contact.genome_size(*g)));
+      for (auto& x : genome) x = rng.uniform(-1.0, 1.0);
+      const auto grasp = std::get<prior::Grasp>(contact.map(genome, scene, *g));
+      const bool fcl = eval::collides(g->hand, grasp.base_pose, evaluator.start_configuration(grasp), *object, {false, true}).collides;
+      const bool bullet = evaluator.bullet_penetrates(grasp);
+      agree += fcl == bullet ? 1 : 0;
+      overlaps += fcl ? 1 : 0;
+    }
+    INFO(g->description.name << " / " << object->name << ": " << agree << " of " << n << " agree, " << overlaps
+                             << " FCL overlaps");
+    CHECK(overlaps > n / 10);
+    CHECK(overlaps < n);
+    CHECK(agree >= 0.99 * n);
+  };
+  check_agreement(builtin_parallel(), builtin("mug"), 300);
+  if (const auto assets = test::shared_assets()) {
+    const auto panda = std::make_shared<const gripper::Gripper>(
+        gripper::load_gripper_preset("panda_2f", {.assets_dir = assets->string(), .load_visual = false}));
+    const auto bowl = std::make_shared<const geometry::ObjectModel>(
+        geometry::load_object((*assets / "objects/bowl/bowl.urdf").string()));
+    check_agreement(panda, bowl, 300);
+  } else {
+    WARN("shared assets not found (set QDGRASP_ASSETS): Panda / bowl agreement skipped");
+  }
+}
+
+TEST_CASE("A runaway simulation is Status::PhysicsFailure, and the workspace recovers", "[eval][bullet]") {
+  eval::BulletOptions wild;
+  wild.gravity = Vector3(0, 0, 1e200);  // finite, but sends the object away within a step
+  const eval::BulletEvaluator evaluator(builtin_parallel(), builtin("box"), wild);
+  const auto r = evaluator.evaluate(request(grasp_at(kCentred)));
+  CHECK(r.status == eval::Status::PhysicsFailure);
+  CHECK_FALSE(r.success);
+  CHECK(r.fitness == 0);
+  CHECK_FALSE(r.message.empty());
+  // The same workspace, used again with sane physics from another evaluator, is not involved;
+  // but this one must still give the same answer twice (the reset clears a disabled body).
+  const auto again = evaluator.evaluate(request(grasp_at(kCentred)));
+  CHECK(again.status == eval::Status::PhysicsFailure);
+  CHECK(again.steps == r.steps);
+
+  eval::BulletOptions bad;
+  bad.steps_per_target = 0;
+  CHECK_THROWS_WITH(eval::BulletEvaluator(builtin_parallel(), builtin("box"), bad), Catch::Contains("steps_per_target"));
+}
+
+TEST_CASE("Shake options: world axes and the number of shakes", "[eval][bullet]") {
+  eval::BulletOptions one;
+  one.shakes.resize(1);
+  one.world_shake_axes = true;
+  const eval::BulletEvaluator evaluator(builtin_parallel(), builtin("box"), one);
+  const auto r = evaluator.evaluate(request(grasp_at(kCentred)));
+  CHECK(r.status == eval::Status::Grasped);
+  CHECK(r.fitness == 1);
+  CHECK(r.shakes.size() == 1);
+  CHECK(r.steps == 1 + 100 + 3 * 68);
+}
+
+TEST_CASE("Bullet inertias follow pybullet's rule (protocol 2, 3.3, 7.1)", "[eval][bullet][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): inertia check skipped");
+    return;
+  }
+  const auto panda = std::make_shared<const gripper::Gripper>(
+      gripper::load_gripper_preset("panda_2f", {.assets_dir = assets->string(), .load_visual = false}));
+  const auto bowl = std::make_shared<const geometry::ObjectModel>(
+      geometry::load_object((*assets / "objects/bowl/bowl.urdf").string()));
+  const eval::BulletEvaluator evaluator(panda, bowl);
+  const auto near = [](const Vector3& got, const Vector3& want) {
+    INFO("got " << got.transpose() << ", protocol " << want.transpose());
+    CHECK(((got - want).array().abs() <= 0.05 * want.array().abs() + 1e-7).all());
+  };
+  near(evaluator.inertia_of("panda_hand"), Vector3(0.00305, 0.00081, 0.00278));
+  near(evaluator.inertia_of("panda_leftfinger"), Vector3(3.9e-6, 3.6e-6, 1.5e-6));
+  near(evaluator.inertia_of("object"), Vector3(0.000401, 0.000404, 0.000706));
+  near(evaluator.inertia_of("base_link4"), Vector3(6.7e-7, 6.7e-7, 6.7e-7));
+}
