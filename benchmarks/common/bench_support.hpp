@@ -25,10 +25,15 @@ struct Setup {
   geometry::ObjectModel object;
 };
 
-/// `hand` is a preset name or builtin:parallel, `object` a name under assets/objects or
-/// builtin:<name>; without the assets folder, falls back to builtin:parallel and builtin:mug.
+/// `hand`: builtin:parallel, a preset name (panda_2f, ...) or a description file (.yaml);
+/// `object`: builtin:<name>, a name under assets/objects, or an object URDF / mesh file (as
+/// `qdgrasp run` resolves them). Without the assets folder, preset names fall back to
+/// builtin:parallel and builtin:mug (with a note on stderr).
 inline Setup load_setup(const std::string& assets, std::string hand, std::string object) {
-  if (!std::filesystem::is_directory(assets) && hand.rfind("builtin:", 0) != 0) {
+  namespace fs = std::filesystem;
+  const auto is_builtin = [](const std::string& name) { return name.rfind("builtin:", 0) == 0; };
+  const bool hand_file = fs::is_regular_file(hand), object_file = fs::is_regular_file(object);
+  if (!fs::is_directory(assets) && !(is_builtin(hand) || hand_file) ) {
     std::fprintf(stderr, "assets folder '%s' not found: using builtin:parallel and builtin:mug\n", assets.c_str());
     hand = "builtin:parallel";
     object = "builtin:mug";
@@ -36,10 +41,11 @@ inline Setup load_setup(const std::string& assets, std::string hand, std::string
   gripper::GripperLoadOptions options;
   options.assets_dir = assets;
   options.load_visual = false;
-  const std::string path = object.rfind("builtin:", 0) == 0
+  const std::string path = is_builtin(object) || object_file
                                ? object
-                               : (std::filesystem::path(assets) / "objects" / object / (object + ".urdf")).string();
-  return {hand, object, gripper::load_gripper_preset(hand, options), geometry::load_object(path)};
+                               : (fs::path(assets) / "objects" / object / (object + ".urdf")).string();
+  return {hand, object, hand_file ? gripper::load_gripper(hand, options) : gripper::load_gripper_preset(hand, options),
+          geometry::load_object(path)};
 }
 
 }  // namespace qdgrasp::bench

@@ -309,10 +309,6 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     s.points = part.vertices;
     object_parts.push_back({s});
   }
-  for (const ShakeSpec& shake : options.shakes) {
-    QDGRASP_THROW_UNLESS(shake.mount_joint >= 0 && shake.mount_joint < mount_count, "BulletOptions: shake '", shake.name,
-                         "' mount_joint must be in [0, 5], got ", shake.mount_joint);
-  }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -374,8 +370,7 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   broadphase = std::make_unique<btSimpleBroadphase>(proxies, pair_cache.get());
   solver = std::make_unique<btMultiBodyConstraintSolver>();
   world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(), config.get());
-  // pybullet's world (PhysicsServerCommandProcessor::createEmptyDynamicsWorld) + the seed's
-  // deterministicOverlappingPairs (protocol 2).
+  // pybullet's world (PhysicsServerCommandProcessor::createEmptyDynamicsWorld).
   world->setGravity(bt(opt.gravity));
   btContactSolverInfo& info = world->getSolverInfo();
   info.m_erp2 = 0.08;
@@ -386,7 +381,12 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   info.m_warmstartingFactor = 0.1;
   info.m_leastSquaresResidualThreshold = btScalar(1e-7);
   info.m_timeStep = btScalar(opt.time_step);
-  world->getDispatchInfo().m_deterministicOverlappingPairs = true;
+  // The seed sets deterministicOverlappingPairs (pairs sorted by proxy id before dispatch) to make
+  // pybullet's DBVT pair order reproducible. Here the order is already a function of the
+  // evaluation alone (exact broad phase, pair cache emptied at every reset), and the sort costs
+  // one heap allocation per step, which with glibc's malloc cut the 2-thread speed-up from 1.82x
+  // to 1.60x (qdgrasp_bench_eval, Panda / bowl): it stays off.
+  world->getDispatchInfo().m_deterministicOverlappingPairs = false;
 
   // Object first (the seed loads it before the gripper): a floating-base multibody without
   // links, its collider the compound of the convex parts (pybullet nests the V-HACD groups in a

@@ -1,0 +1,143 @@
+// qdgrasp_bench_eval: full evaluations (prior mapping, FCL pre-check, Bullet closing and
+// shaking) of a fixed set of uniform genomes, the seed's workload (issue 5). Prints one JSON
+// line: rates overall and per outcome class, fractions, steps per evaluation, microseconds per
+// step, time shares, and the speed-up over the seed's measured rate when the pair is one the
+// seed was measured on. Not a test: it never asserts on time.
+#include <CLI/CLI.hpp>
+
+#include <array>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include "../common/bench_support.hpp"
+#include "qdgrasp/eval/bullet_evaluator.hpp"
+
+using namespace qdgrasp;
+using bench::cpu_seconds;
+
+namespace {
+
+std::unique_ptr<prior::Prior> make_prior(const std::string& name) {
+  if (name == "contact") return std::make_unique<prior::ContactPrior>(prior::ContactPrior::contact());
+  if (name == "approach") return std::make_unique<prior::ContactPrior>(prior::ContactPrior::approach());
+  if (name == "antipodal") return std::make_unique<prior::AntipodalPrior>();
+  if (name == "raw") return std::make_unique<prior::RawPrior>();
+  throw InvalidArgument("--prior: unknown prior '" + name + "' (contact, approach, antipodal, raw)");
+}
+
+// The seed on this machine class, one process, uniform contact-prior genomes (issue 5).
+double seed_rate(const std::string& hand, const std::string& object) {
+  static const std::map<std::pair<std::string, std::string>, double> rates = {
+      {{"panda_2f", "bowl"}, 31.6}, {{"panda_2f", "banana"}, 146.0}, {{"allegro", "bowl"}, 18.0}};
+  const auto it = rates.find({hand, object});
+  return it == rates.end() ? 0.0 : it->second;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"qdgrasp_bench_eval: full grasp evaluations per second (Bullet)"};
+  std::string assets = "../shared/assets";
+  std::string hand_name = "panda_2f";
+  std::string object_name = "bowl";
+  std::string prior_name = "contact";
+  std::size_t count = 2000;
+  unsigned threads = 1;
+  std::uint64_t seed = 0;
+  int dr_trials = 0;
+  app.add_option("--assets", assets, "assets folder")->capture_default_str();
+  app.add_option("--hand", hand_name, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
+  app.add_option("--object", object_name, "builtin:<name>, a name under assets/objects, or a file")->capture_default_str();
+  app.add_option("--prior", prior_name, "contact | approach | antipodal | raw")->capture_default_str();
+  app.add_option("--genomes", count, "uniform genomes to evaluate")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "evaluation threads")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "seed of the genomes and the contact points")->capture_default_str();
+  app.add_option("--dr-trials", dr_trials, "domain-randomisation trials per successful grasp")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const bench::Setup setup = bench::load_setup(assets, hand_name, object_name);
+    const auto hand = std::make_shared<const gripper::Gripper>(setup.hand);
+    const auto object = std::make_shared<const geometry::ObjectModel>(setup.object);
+    const std::unique_ptr<prior::Prior> prior = make_prior(prior_name);
+    const prior::PriorScene scene(object, seed);
+    eval::BulletOptions options;
+    options.seed = seed;
+    options.domain_randomisation.trials = dr_trials;
+    const eval::BulletEvaluator evaluator(hand, object, options);
+
+    // Genomes first (not timed), then the timed pipeline: map, evaluate.
+    Rng rng = Rng::stream(seed, "bench-genomes");
+    const auto n = Eigen::Index(prior->genome_size(*hand));
+    Eigen::MatrixXd genomes(n, Eigen::Index(count));
+    for (Eigen::Index i = 0; i < genomes.size(); ++i) genomes.data()[i] = rng.uniform(-1.0, 1.0);
+
+    const double cpu0 = cpu_seconds();
+    const auto wall0 = std::chrono::steady_clock::now();
+    std::vector<eval::EvaluationRequest> requests(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      requests[i] = {prior->map(genomes.col(Eigen::Index(i)), scene, *hand), i};
+    }
+    const double prior_seconds = eval::seconds_since(wall0);
+    const auto results = evaluator.evaluate_batch(requests, threads);
+    const double wall = eval::seconds_since(wall0);
+    const double cpu = cpu_seconds() - cpu0;
+
+    // Per class: count and summed evaluation time (thread-seconds).
+    constexpr std::array classes = {eval::Status::InvalidPose, eval::Status::Overlap, eval::Status::NoContact,
+                                    eval::Status::Grasped, eval::Status::PhysicsFailure};
+    std::array<std::size_t, classes.size()> n_class{};
+    std::array<double, classes.size()> t_class{};
+    double precheck = 0, stepping = 0, eval_total = 0, sim_total = 0, sim_stepping = 0;
+    std::size_t steps = 0, simulated = 0, robust = 0;
+    for (const auto& r : results) {
+      const auto c = std::size_t(r.status);
+      ++n_class[c];
+      t_class[c] += r.time.total;
+      precheck += r.time.precheck;
+      stepping += r.time.stepping;
+      eval_total += r.time.total;
+      steps += std::size_t(r.steps + r.dr_steps);
+      robust += r.fitness == 2 ? 1 : 0;
+      if (r.is_valid) {
+        ++simulated;
+        sim_total += r.time.total;
+        sim_stepping += r.time.stepping;
+      }
+    }
+    const double thread_seconds = prior_seconds + eval_total;  // time the work took, summed over threads
+    const auto frac = [&](eval::Status s) { return double(n_class[std::size_t(s)]) / double(count); };
+    const auto rate = [&](eval::Status s) {
+      const double t = t_class[std::size_t(s)];
+      return t > 0 ? double(n_class[std::size_t(s)]) / t : 0.0;
+    };
+    const double evals_per_second = double(count) / wall;
+    const double seed_eps = prior_name == "contact" ? seed_rate(setup.hand_name, setup.object_name) : 0.0;
+    std::printf(
+        "{\"hand\": \"%s\", \"object\": \"%s\", \"prior\": \"%s\", \"threads\": %u, \"seed\": %llu, "
+        "\"bullet_scalar_bytes\": %d, \"dr_trials\": %d, \"evaluations\": %zu, \"wall_seconds\": %.3f, "
+        "\"cpu_seconds\": %.3f, \"evals_per_second\": %.1f, \"evals_per_cpu_second\": %.1f, "
+        "\"fractions\": {\"invalid_pose\": %.4f, \"overlap\": %.4f, \"no_contact\": %.4f, \"grasped\": %.4f, "
+        "\"physics_failure\": %.4f, \"robust\": %.4f}, "
+        "\"evals_per_second_by_class\": {\"overlap\": %.0f, \"no_contact\": %.1f, \"grasped\": %.1f}, "
+        "\"steps_per_eval\": %.1f, \"steps_per_simulated_eval\": %.1f, \"us_per_step\": %.1f, "
+        "\"share_stepping\": %.3f, \"share_stepping_simulated\": %.3f, "
+        "\"shares\": {\"prior\": %.3f, \"precheck\": %.3f, \"stepping\": %.3f, \"other\": %.3f}, "
+        "\"seed_evals_per_second\": %.1f, \"speedup_vs_seed\": %.1f}\n",
+        setup.hand_name.c_str(), setup.object_name.c_str(), prior_name.c_str(), threads,
+        static_cast<unsigned long long>(seed), eval::BulletEvaluator::scalar_bytes(), dr_trials, count, wall, cpu,
+        evals_per_second, double(count) / cpu, frac(eval::Status::InvalidPose), frac(eval::Status::Overlap),
+        frac(eval::Status::NoContact), frac(eval::Status::Grasped), frac(eval::Status::PhysicsFailure),
+        double(robust) / double(count), rate(eval::Status::Overlap), rate(eval::Status::NoContact),
+        rate(eval::Status::Grasped), double(steps) / double(count),
+        simulated > 0 ? double(steps) / double(simulated) : 0.0, steps > 0 ? 1e6 * stepping / double(steps) : 0.0,
+        stepping / thread_seconds, sim_total > 0 ? sim_stepping / sim_total : 0.0, prior_seconds / thread_seconds,
+        precheck / thread_seconds, stepping / thread_seconds,
+        1.0 - (prior_seconds + precheck + stepping) / thread_seconds, seed_eps,
+        seed_eps > 0 ? evals_per_second / double(threads) / seed_eps : 0.0);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "qdgrasp_bench_eval: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
