@@ -4,3 +4,6 @@ target_link_libraries(qdgrasp_example_lp_sphere PRIVATE qdgrasp::core qdgrasp_pr
 
 add_executable(qdgrasp_example_custom_prior custom_prior.cpp)
 target_link_libraries(qdgrasp_example_custom_prior PRIVATE qdgrasp::prior qdgrasp_program_options)
+
+add_executable(qdgrasp_example_custom_evaluator custom_evaluator.cpp)
+target_link_libraries(qdgrasp_example_custom_evaluator PRIVATE qdgrasp::eval qdgrasp_program_options)

@@ -335,3 +335,33 @@ TEST_CASE("Bullet inertias follow pybullet's rule (protocol 2, 3.3, 7.1)", "[eva
   near(evaluator.inertia_of("object"), Vector3(0.000401, 0.000404, 0.000706));
   near(evaluator.inertia_of("base_link4"), Vector3(6.7e-7, 6.7e-7, 6.7e-7));
 }
+
+TEST_CASE("Barrett spread genes set the spread joints (protocol 7.3)", "[eval][bullet][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): Barrett check skipped");
+    return;
+  }
+  const auto bh = std::make_shared<const gripper::Gripper>(
+      gripper::load_gripper_preset("bh280", {.assets_dir = assets->string(), .load_visual = false}));
+  const auto ball = std::make_shared<const geometry::ObjectModel>(
+      geometry::load_object((*assets / "objects/tennis_ball/tennis_ball.urdf").string()));
+  const eval::BulletEvaluator evaluator(bh, ball);
+  const prior::PriorScene scene(ball, 1);
+  const prior::RawPrior raw;
+  Eigen::VectorXd genome = Eigen::VectorXd::Zero(Eigen::Index(raw.genome_size(*bh)));
+  genome[0] = 1.0;  // r = L: far from the ball, nothing touches
+  const Eigen::Index n = genome.size();
+  genome[n - 2] = -0.5;  // gene -> 3.1416 + (g + 1) / 2 * (0 - 3.1416)
+  genome[n - 1] = 0.5;
+  const auto r = evaluator.evaluate({raw.map(genome, scene, *bh), 0});
+  const int j11 = bh->hand.q_index("bh_j11_joint"), j21 = bh->hand.q_index("bh_j21_joint");
+  CHECK(r.status == eval::Status::NoContact);
+  CHECK(r.joints_before[j11] == Approx(0.75 * 3.1416));
+  CHECK(r.joints_before[j21] == Approx(0.25 * 3.1416));
+  // Not driven, held by the default velocity motors: they stay where the genes put them.
+  CHECK(r.joints_after[j11] == Approx(0.75 * 3.1416).margin(0.02));
+  CHECK(r.joints_after[j21] == Approx(0.25 * 3.1416).margin(0.02));
+  // The flexion joints closed (lower = closed for this hand: no limit constraint, protocol 2).
+  CHECK(r.joints_after[bh->hand.q_index("bh_j12_joint")] > 1.0);
+}
