@@ -6,15 +6,15 @@ target_link_libraries(qdgrasp_bench_qd PRIVATE qdgrasp::core CLI11::CLI11 qdgras
 install(TARGETS qdgrasp_bench_qd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(qdgrasp_bench_collision eval/bench_collision.cpp)
-target_link_libraries(qdgrasp_bench_collision PRIVATE qdgrasp::eval CLI11::CLI11 qdgrasp_program_options)
+target_link_libraries(qdgrasp_bench_collision PRIVATE qdgrasp::pipeline CLI11::CLI11 qdgrasp_program_options)
 install(TARGETS qdgrasp_bench_collision RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(qdgrasp_bench_eval eval/bench_eval.cpp)
-target_link_libraries(qdgrasp_bench_eval PRIVATE qdgrasp::eval CLI11::CLI11 qdgrasp_program_options)
+target_link_libraries(qdgrasp_bench_eval PRIVATE qdgrasp::pipeline CLI11::CLI11 qdgrasp_program_options)
 install(TARGETS qdgrasp_bench_eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(qdgrasp_bench_prior prior/bench_prior.cpp)
-target_link_libraries(qdgrasp_bench_prior PRIVATE qdgrasp::prior CLI11::CLI11 qdgrasp_program_options)
+target_link_libraries(qdgrasp_bench_prior PRIVATE qdgrasp::pipeline CLI11::CLI11 qdgrasp_program_options)
 install(TARGETS qdgrasp_bench_prior RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Eigen's SelfAdjointEigenSolver against LAPACKE + OpenBLAS for CMA-ES's eigendecomposition

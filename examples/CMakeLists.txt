@@ -7,3 +7,12 @@ target_link_libraries(qdgrasp_example_custom_prior PRIVATE qdgrasp::prior qdgras
 
 add_executable(qdgrasp_example_custom_evaluator custom_evaluator.cpp)
 target_link_libraries(qdgrasp_example_custom_evaluator PRIVATE qdgrasp::eval qdgrasp_program_options)
+
+# The qdgrasp program (run, evaluate, list).
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)
+add_executable(qdgrasp qdgrasp.cpp)
+target_link_libraries(qdgrasp PRIVATE qdgrasp::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
+  qdgrasp_program_options)
+install(TARGETS qdgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -66,4 +66,9 @@ qdgrasp_add_component(eval
   PUBLIC qdgrasp_prior
   PRIVATE fcl PkgConfig::QDGRASP_BULLET)
 
+# ---- qdgrasp::pipeline: a grasp-search run (prior + evaluator + QD algorithm), names ----------
+qdgrasp_add_component(pipeline
+  SOURCES pipeline/grasp_search.cpp pipeline/resolve.cpp
+  PUBLIC qdgrasp_eval)
+
 set(QDGRASP_COMPONENT_TARGETS ${QDGRASP_COMPONENT_TARGETS} PARENT_SCOPE)

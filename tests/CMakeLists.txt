@@ -65,6 +65,11 @@ target_compile_definitions(qdgrasp_test_prior PRIVATE
   QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_prior)
 
+# The grasp-search pipeline (prior + evaluator + QD algorithm).
+add_executable(qdgrasp_test_pipeline pipeline/test_grasp_search.cpp)
+target_link_libraries(qdgrasp_test_pipeline PRIVATE qdgrasp::pipeline qdgrasp_catch_main qdgrasp_program_options)
+catch_discover_tests(qdgrasp_test_pipeline)
+
 # The consumer project builds against the *installed* package (tests/consumer).
 add_test(NAME consumer_of_installed_package
   COMMAND ${CMAKE_COMMAND}
@@ -82,4 +87,9 @@ if(TARGET qdgrasp_example_custom_prior)
   add_test(NAME example_custom_prior COMMAND qdgrasp_example_custom_prior)
   add_test(NAME example_lp_sphere_cma_mae COMMAND qdgrasp_example_lp_sphere)
   add_test(NAME example_custom_evaluator COMMAND qdgrasp_example_custom_evaluator)
+endif()
+if(TARGET qdgrasp)
+  add_test(NAME qdgrasp_program_end_to_end
+    COMMAND ${CMAKE_COMMAND} -DQDGRASP=$<TARGET_FILE:qdgrasp> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cmake)
 endif()

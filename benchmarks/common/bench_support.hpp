@@ -9,6 +9,7 @@
 
 #include "qdgrasp/geometry/object_model.hpp"
 #include "qdgrasp/gripper/gripper.hpp"
+#include "qdgrasp/pipeline/resolve.hpp"
 
 namespace qdgrasp::bench {
 
@@ -25,27 +26,18 @@ struct Setup {
   geometry::ObjectModel object;
 };
 
-/// `hand`: builtin:parallel, a preset name (panda_2f, ...) or a description file (.yaml);
-/// `object`: builtin:<name>, a name under assets/objects, or an object URDF / mesh file (as
-/// `qdgrasp run` resolves them). Without the assets folder, preset names fall back to
-/// builtin:parallel and builtin:mug (with a note on stderr).
+/// `hand` and `object` as every qdgrasp program reads them (pipeline/resolve.hpp); without
+/// the assets folder, preset and object names fall back to builtin:parallel and builtin:mug
+/// (with a note on stderr), so the benchmarks run on a fresh machine.
 inline Setup load_setup(const std::string& assets, std::string hand, std::string object) {
   namespace fs = std::filesystem;
-  const auto is_builtin = [](const std::string& name) { return name.rfind("builtin:", 0) == 0; };
-  const bool hand_file = fs::is_regular_file(hand), object_file = fs::is_regular_file(object);
-  if (!fs::is_directory(assets) && !(is_builtin(hand) || hand_file) ) {
+  const auto needs_assets = [](const std::string& spec) { return spec.rfind("builtin:", 0) != 0 && !fs::is_regular_file(spec); };
+  if (!fs::is_directory(assets) && (needs_assets(hand) || needs_assets(object))) {
     std::fprintf(stderr, "assets folder '%s' not found: using builtin:parallel and builtin:mug\n", assets.c_str());
     hand = "builtin:parallel";
     object = "builtin:mug";
   }
-  gripper::GripperLoadOptions options;
-  options.assets_dir = assets;
-  options.load_visual = false;
-  const std::string path = is_builtin(object) || object_file
-                               ? object
-                               : (fs::path(assets) / "objects" / object / (object + ".urdf")).string();
-  return {hand, object, hand_file ? gripper::load_gripper(hand, options) : gripper::load_gripper_preset(hand, options),
-          geometry::load_object(path)};
+  return {hand, object, pipeline::resolve_gripper(hand, assets), pipeline::resolve_object(object, assets)};
 }
 
 }  // namespace qdgrasp::bench

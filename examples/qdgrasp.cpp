@@ -1,0 +1,313 @@
+// qdgrasp: the command-line program, thin over the library.
+//   qdgrasp run       a grasp-search run: writes grasps.csv, stats.csv, summary.json, config.yaml
+//   qdgrasp evaluate  one grasp, its full outcome
+//   qdgrasp list      hands, objects, methods
+// Every error names the flag or field and the value, and exits with status 2.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+#include <unistd.h>
+
+#include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/pipeline/grasp_search.hpp"
+#include "qdgrasp/pipeline/resolve.hpp"
+#include "qdgrasp/version.hpp"
+
+using namespace qdgrasp;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kVersion = std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor) + "." +
+                             std::to_string(kVersionPatch);
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+struct Scene {
+  std::shared_ptr<const gripper::Gripper> hand;
+  std::shared_ptr<const geometry::ObjectModel> object;
+};
+
+Scene load_scene(const std::string& hand, const std::string& object, const std::string& assets) {
+  return {std::make_shared<const gripper::Gripper>(pipeline::resolve_gripper(hand, assets)),
+          std::make_shared<const geometry::ObjectModel>(pipeline::resolve_object(object, assets))};
+}
+
+/// The pose of a record in the object's mesh-file frame (formats.md), quaternion x, y, z, w.
+void write_pose(std::ostream& out, const geometry::ObjectModel& object, const geometry::Isometry3& com_pose) {
+  const geometry::Isometry3 mesh = object.convert(com_pose, geometry::Frame::Com, geometry::Frame::Mesh);
+  const Eigen::Quaterniond q(mesh.rotation());
+  out << mesh.translation().x() << ',' << mesh.translation().y() << ',' << mesh.translation().z() << ',' << q.x()
+      << ',' << q.y() << ',' << q.z() << ',' << q.w();
+}
+
+void write_csv_header(std::ostream& out, const gripper::Gripper& hand, Eigen::Index genes) {
+  out << "id,generation,status,success,touched,fitness,dr_score,dr_trials,com_x,com_y,com_z,x,y,z,qx,qy,qz,qw,synergy";
+  for (const auto& j : hand.hand.joints) {
+    if (j.movable()) out << ",q_" << j.name;
+  }
+  for (Eigen::Index g = 0; g < genes; ++g) out << ",gene_" << g;
+  out << '\n';
+}
+
+void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geometry::ObjectModel& object) {
+  const auto& e = r.result;
+  out << r.id << ',' << r.generation << ',' << eval::to_string(e.status) << ',' << int(e.success) << ','
+      << int(e.touched) << ',' << e.fitness << ',' << e.dr_score << ',' << e.dr_trials << ',' << e.descriptor.x()
+      << ',' << e.descriptor.y() << ',' << e.descriptor.z() << ',';
+  write_pose(out, object, e.base_pose);
+  out << ',' << e.synergy;
+  for (Eigen::Index i = 0; i < e.joints_after.size(); ++i) out << ',' << e.joints_after[i];
+  for (Eigen::Index g = 0; g < r.genome.size(); ++g) out << ',' << r.genome[g];
+  out << '\n';
+}
+
+struct RunOptions {
+  std::string hand = "builtin:parallel";
+  std::string object = "builtin:mug";
+  std::string method = "contact_me_scs";
+  std::size_t budget = 6000;
+  unsigned threads = 0;
+  std::uint64_t seed = 0;
+  std::string out;
+  std::string assets = "../shared/assets";
+  int dr_trials = 0;
+  std::size_t batch = 500;
+};
+
+YAML::Node effective_config(const RunOptions& o, const pipeline::SearchConfig& c, const eval::BulletOptions& b) {
+  YAML::Node n;
+  n["qdgrasp_version"] = kVersion;
+  n["hand"] = o.hand;
+  n["object"] = o.object;
+  n["assets"] = o.assets;
+  n["method"] = c.method.name;
+  n["budget"] = c.budget;
+  n["seed"] = c.seed;
+  n["threads"] = c.threads;
+  n["batch_size"] = c.batch_size;
+  n["sigma"] = c.sigma;
+  n["per_gene_probability"] = c.per_gene_probability;
+  n["cma"]["emitters"] = c.cma_emitters;
+  n["cma"]["batch"] = c.cma_batch;
+  n["cma"]["sigma0"] = c.cma_sigma0;
+  n["cma"]["learning_rate"] = c.cma_learning_rate;
+  n["cma"]["threshold_min"] = c.cma_threshold_min;
+  n["cell_size"] = c.cell_size;
+  n["resample_invalid"] = c.resample_invalid;
+  n["protocol"]["time_step"] = b.time_step;
+  n["protocol"]["solver_iterations"] = b.solver_iterations;
+  n["protocol"]["closing_steps"] = b.closing_steps;
+  n["protocol"]["steps_per_target"] = b.steps_per_target;
+  n["protocol"]["world_shake_axes"] = b.world_shake_axes;
+  n["protocol"]["dr_trials"] = b.domain_randomisation.trials;
+  return n;
+}
+
+int run(const RunOptions& o) {
+  const Scene scene = load_scene(o.hand, o.object, o.assets);
+  pipeline::SearchConfig config;
+  config.method = pipeline::parse_method(o.method);
+  config.budget = o.budget;
+  config.seed = o.seed;
+  config.threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
+  config.batch_size = o.batch;
+  eval::BulletOptions physics;
+  physics.seed = o.seed;
+  physics.domain_randomisation.trials = o.dr_trials;
+  auto evaluator = std::make_shared<const eval::BulletEvaluator>(scene.hand, scene.object, physics);
+  pipeline::GraspSearch search(scene.hand, scene.object, evaluator, config);
+
+  const fs::path dir = o.out.empty() ? fs::path("runs") / (o.method + "_seed" + std::to_string(o.seed)) : fs::path(o.out);
+  fs::create_directories(dir);
+  {
+    std::ofstream cfg(dir / "config.yaml");
+    cfg << effective_config(o, config, physics) << '\n';
+  }
+  // Rows are appended and flushed after every generation: an interrupted run keeps every grasp of
+  // the completed generations in files that parse.
+  std::ofstream grasps(dir / "grasps.csv");
+  std::ofstream stats(dir / "stats.csv");
+  grasps.precision(9);
+  write_csv_header(grasps, *scene.hand, Eigen::Index(search.prior().genome_size(*scene.hand)));
+  stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,qd_score\n";
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto observer = [&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> records) {
+    for (const auto& r : records) write_csv_row(grasps, r, *scene.object);
+    grasps.flush();
+    stats << s.generation << ',' << s.evaluations << ',' << s.evaluations_all << ',' << s.wall_seconds << ','
+          << s.archive_size << ',' << s.dataset_size << ',' << s.successes << ',' << s.robust << ',' << s.success_cells
+          << ',' << s.qd_score << '\n';
+    stats.flush();
+    const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
+    const double eta = rate > 0 ? double(config.budget > s.evaluations ? config.budget - s.evaluations : 0) / rate : 0.0;
+    std::fprintf(stderr, "%sgeneration %zu: %zu / %zu valid evaluations (%zu in all), %.0f evals/s, %zu successes "
+                 "(%zu robust) in %zu cells, ETA %.0f s%s",
+                 tty ? "\r" : "", s.generation, s.evaluations, config.budget, s.evaluations_all, rate, s.successes,
+                 s.robust, s.success_cells, eta, tty ? "   " : "\n");
+    return !g_stop.load();
+  };
+  const pipeline::IterationStats last = search.run(observer);
+  if (tty) std::fputc('\n', stderr);
+
+  nlohmann::json summary = {
+      {"method", config.method.name},
+      {"hand", o.hand},
+      {"object", o.object},
+      {"seed", config.seed},
+      {"budget", config.budget},
+      {"interrupted", g_stop.load()},
+      {"generations", last.generation},
+      {"evaluations", last.evaluations},
+      {"evaluations_all", last.evaluations_all},
+      {"wall_seconds", last.wall_seconds},
+      {"dataset_size", last.dataset_size},
+      {"successes", last.successes},
+      {"robust", last.robust},
+      {"success_cells", last.success_cells},
+      {"qd_score", last.qd_score},
+      {"grid", {{"lower", {search.grid().lower.x(), search.grid().lower.y(), search.grid().lower.z()}},
+                {"upper", {search.grid().upper.x(), search.grid().upper.y(), search.grid().upper.z()}},
+                {"bins", search.grid().bins}}},
+      {"files", {"grasps.csv", "stats.csv", "summary.json", "config.yaml"}}};
+  std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
+  std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations in %.1f s; dataset in %s\n", last.successes,
+              last.robust, last.evaluations, last.wall_seconds, fs::absolute(dir).string().c_str());
+  return g_stop.load() ? 130 : 0;
+}
+
+struct EvaluateOptions {
+  std::string hand = "builtin:parallel";
+  std::string object = "builtin:mug";
+  std::string assets = "../shared/assets";
+  std::vector<double> pose;
+  std::string frame = "mesh";
+  int synergy = 0;
+  std::vector<double> init_joints;
+  bool json = false;
+};
+
+int evaluate(const EvaluateOptions& o) {
+  const Scene scene = load_scene(o.hand, o.object, o.assets);
+  QDGRASP_THROW_UNLESS(o.pose.size() == 7, "--pose: needs x y z qx qy qz qw, got ", o.pose.size(), " values");
+  const Eigen::Quaterniond q(o.pose[6], o.pose[3], o.pose[4], o.pose[5]);
+  QDGRASP_THROW_UNLESS(std::abs(q.norm() - 1.0) < 1e-3, "--pose: quaternion (", o.pose[3], ", ", o.pose[4], ", ",
+                       o.pose[5], ", ", o.pose[6], ") is not unit length");
+  geometry::Isometry3 pose = geometry::Isometry3::Identity();
+  pose.linear() = q.normalized().toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(o.pose[0], o.pose[1], o.pose[2]);
+  if (o.frame == "mesh") pose = scene.object->convert(pose, geometry::Frame::Mesh, geometry::Frame::Com);
+  prior::Grasp grasp;
+  grasp.base_pose = pose;
+  grasp.synergy = o.synergy;
+  const auto& genes = scene.hand->description.gene_joints;
+  QDGRASP_THROW_UNLESS(o.init_joints.empty() || o.init_joints.size() == genes.size(), "--init-joints: ",
+                       scene.hand->description.name, " has ", genes.size(), " gene joints, got ", o.init_joints.size(),
+                       " values");
+  for (std::size_t i = 0; i < o.init_joints.size(); ++i) grasp.initial_joints.push_back({genes[i].q_index, o.init_joints[i]});
+  const eval::BulletEvaluator evaluator(scene.hand, scene.object);
+  const eval::EvaluationResult r = evaluator.evaluate({grasp, 0});
+  nlohmann::json shakes = nlohmann::json::array();
+  for (const auto& s : r.shakes) {
+    shakes.push_back({{"name", s.name}, {"survived", s.survived}, {"targets_done", s.targets_done}, {"steps", s.steps},
+                      {"object_slip_m", s.object_in_hand.translation}, {"object_slip_rad", s.object_in_hand.rotation}});
+  }
+  const auto vec = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+  const nlohmann::json out = {{"status", eval::to_string(r.status)},
+                              {"is_valid", r.is_valid},
+                              {"touched", r.touched},
+                              {"success", r.success},
+                              {"fitness", r.fitness},
+                              {"shakes", shakes},
+                              {"descriptor_com", {r.descriptor.x(), r.descriptor.y(), r.descriptor.z()}},
+                              {"joints_before", vec(r.joints_before)},
+                              {"joints_after", vec(r.joints_after)},
+                              {"object_closing_displacement_m", r.object_during_closing.translation},
+                              {"steps", r.steps},
+                              {"seconds", r.time.total},
+                              {"message", r.message}};
+  if (o.json) {
+    std::printf("%s\n", out.dump().c_str());
+  } else {
+    std::printf("%s\n", out.dump(2).c_str());
+  }
+  return 0;
+}
+
+int list(const std::string& assets) {
+  std::printf("hands: builtin:parallel");
+  for (const auto& entry : fs::directory_iterator(gripper::preset_directory())) {
+    if (entry.path().extension() == ".yaml") std::printf(", %s", entry.path().stem().string().c_str());
+  }
+  std::printf(" (presets need --assets %s)\nobjects:", assets.c_str());
+  for (const auto& name : geometry::builtin_object_names()) std::printf(" builtin:%s", name.c_str());
+  if (fs::is_directory(fs::path(assets) / "objects")) {
+    for (const auto& entry : fs::directory_iterator(fs::path(assets) / "objects")) {
+      std::printf(" %s", entry.path().filename().string().c_str());
+    }
+  }
+  std::printf("\nmethods:");
+  for (const auto& m : pipeline::methods()) std::printf(" %s", m.name.c_str());
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"qdgrasp: 6-DoF grasp datasets by Quality-Diversity search with physics evaluation"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", kVersion);
+
+  RunOptions ro;
+  CLI::App* run_cmd = app.add_subcommand("run", "search grasps for a hand and an object, write the dataset");
+  run_cmd->add_option("--hand", ro.hand, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
+  run_cmd->add_option("--object", ro.object, "builtin:<name>, a name under <assets>/objects, or a URDF / mesh file")
+      ->capture_default_str();
+  run_cmd->add_option("--method", ro.method, "a method of the paper (qdgrasp list)")->capture_default_str();
+  run_cmd->add_option("--budget", ro.budget, "valid evaluations")->capture_default_str()->check(CLI::PositiveNumber);
+  run_cmd->add_option("--threads", ro.threads, "evaluation threads (0 = all cores)")->capture_default_str();
+  run_cmd->add_option("--seed", ro.seed, "seed of everything random")->capture_default_str();
+  run_cmd->add_option("--out", ro.out, "run folder (default runs/<method>_seed<seed>)");
+  run_cmd->add_option("--assets", ro.assets, "assets folder (presets, named objects)")->capture_default_str();
+  run_cmd->add_option("--dr-trials", ro.dr_trials, "domain-randomised trials per successful grasp")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--batch", ro.batch, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
+
+  EvaluateOptions eo;
+  CLI::App* eval_cmd = app.add_subcommand("evaluate", "simulate one grasp and print its outcome");
+  eval_cmd->add_option("--hand", eo.hand, "hand")->capture_default_str();
+  eval_cmd->add_option("--object", eo.object, "object")->capture_default_str();
+  eval_cmd->add_option("--assets", eo.assets, "assets folder")->capture_default_str();
+  eval_cmd->add_option("--pose", eo.pose, "x y z qx qy qz qw of the hand base")->required()->expected(7);
+  eval_cmd->add_option("--frame", eo.frame, "frame of --pose")->check(CLI::IsMember({"mesh", "com"}))->capture_default_str();
+  eval_cmd->add_option("--synergy", eo.synergy, "synergy index")->capture_default_str();
+  eval_cmd->add_option("--init-joints", eo.init_joints, "start values of the gene joints (Barrett spread)");
+  eval_cmd->add_flag("--json", eo.json, "one JSON line");
+
+  std::string list_assets = "../shared/assets";
+  CLI::App* list_cmd = app.add_subcommand("list", "hands, objects and methods");
+  list_cmd->add_option("--assets", list_assets, "assets folder")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run_cmd) return run(ro);
+    if (*eval_cmd) return evaluate(eo);
+    if (*list_cmd) return list(list_assets);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qdgrasp: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,128 @@
+// qdgrasp/pipeline/grasp_search.hpp: a grasp-search run = a prior + an evaluator + a QD
+// algorithm, with the paper's methods by name (protocol 10.1) and the dataset it produces.
+//
+// One generation (protocol 10.2): the algorithm proposes a batch of genomes, the prior maps them,
+// the evaluator simulates them (a thread pool), invalid ones (no pose, or overlap) are re-sampled
+// until the batch holds `batch_size` valid grasps (protocol 10.4; CMA methods keep their batch
+// and give invalid grasps the archive's threshold as objective, since CMA-ES must rank every
+// solution it asked for), the optimisation archive is updated, and every grasp that reached the
+// object (touched or success) is appended to the dataset. Budgets count valid evaluations, as the
+// paper does (protocol 1.3); all evaluations are counted too.
+//
+// Departures from the seed, each a protocol decision: the random baselines draw fresh uniform
+// genomes every generation and re-sample invalid ones with fresh genomes (the seed re-evaluated
+// the previous population and filled with duplicates, protocol 10.2 / 14.10); the behaviour grid
+// is centred on the object where it sits, in the COM frame (protocol 4.1 with 14.5 fixed), and
+// its indices are clamped (14.12).
+//
+// Deterministic: genomes, selections and coin flips come from streams of one seed; the
+// evaluator's results do not depend on threads, so a seed gives the same dataset with any
+// thread count.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "qdgrasp/eval/evaluator.hpp"
+#include "qdgrasp/prior/prior.hpp"
+
+namespace qdgrasp::pipeline {
+
+enum class PriorKind { Contact, Approach, Antipodal, Raw };
+enum class Algorithm { Random, MapElitesUniform, MapElitesScs, CmaMae, CmaMe };
+
+struct Method {
+  std::string name;
+  PriorKind prior = PriorKind::Contact;
+  Algorithm algorithm = Algorithm::MapElitesScs;
+};
+
+/// The paper's method names (contact_rand, approach_rand, antipodal_rand, me_rand, me_scs,
+/// contact_me_rand, contact_me_scs, approach_me_rand, approach_me_scs, antipodal_me_scs, cma_mae,
+/// contact_cma_mae, approach_cma_mae, cma_me, contact_cma_me, approach_cma_me).
+[[nodiscard]] const std::vector<Method>& methods();
+/// Throws InvalidArgument listing the known names.
+[[nodiscard]] Method parse_method(const std::string& name);
+[[nodiscard]] std::unique_ptr<prior::Prior> make_prior(PriorKind kind);
+[[nodiscard]] const char* to_string(PriorKind kind);
+
+/// Every parameter of a run, with the paper's defaults.
+struct SearchConfig {
+  Method method = parse_method("contact_me_scs");
+  std::size_t budget = 100'000;     // valid evaluations (protocol 1.3)
+  std::uint64_t seed = 0;
+  unsigned threads = 1;
+  std::size_t batch_size = 500;     // population and offspring (mu = lambda = 500)
+  double sigma = 0.1;               // Gaussian mutation (paper; the seed's code used 0.05 on every gene)
+  double per_gene_probability = 0.3;
+  std::size_t cma_emitters = 15;
+  std::size_t cma_batch = 36;
+  double cma_sigma0 = 0.5;
+  double cma_learning_rate = 0.01;  // CMA-MAE alpha
+  double cma_threshold_min = -1.0;
+  double cell_size = 0.01;          // behaviour grid voxel side, m
+  bool resample_invalid = true;     // protocol 10.4 (the seed's default; -ii turns it off)
+  std::size_t max_resample_rounds = 1000;  // a prior that never gives a valid grasp stops the run
+  void validate() const;
+};
+
+/// One evaluated grasp of the dataset.
+struct GraspRecord {
+  std::uint64_t id = 0;          // evaluation id (also the DR noise stream)
+  std::size_t generation = 0;
+  Eigen::VectorXd genome;
+  prior::Grasp grasp;
+  eval::EvaluationResult result;
+};
+
+struct IterationStats {
+  std::size_t generation = 0;
+  std::size_t evaluations = 0;      // valid, cumulative
+  std::size_t evaluations_all = 0;  // including invalid re-sampled ones
+  double wall_seconds = 0.0;
+  std::size_t archive_size = 0;
+  std::size_t dataset_size = 0;     // grasps that reached the object
+  std::size_t successes = 0;        // successful grasps found (cumulative)
+  std::size_t robust = 0;           // fitness == number of shakes
+  std::size_t success_cells = 0;    // cells of the outcome grid holding a success
+  double qd_score = 0.0;            // sum of fitness over the outcome grid's cells (protocol 11)
+};
+
+/// The behaviour grid (protocol 4.1 / 4.3): a cube of side L = hand cube + object cube, centred on
+/// the object's COM-frame box, n = floor(L / cell) bins per axis.
+struct BehaviourGrid {
+  Eigen::Vector3d lower = Eigen::Vector3d::Zero();
+  Eigen::Vector3d upper = Eigen::Vector3d::Zero();
+  std::size_t bins = 1;
+};
+[[nodiscard]] BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object,
+                                           double cell_size);
+
+class GraspSearch {
+ public:
+  GraspSearch(std::shared_ptr<const gripper::Gripper> gripper, std::shared_ptr<const geometry::ObjectModel> object,
+              std::shared_ptr<const eval::Evaluator> evaluator, SearchConfig config);
+  ~GraspSearch();
+  GraspSearch(const GraspSearch&) = delete;
+  GraspSearch& operator=(const GraspSearch&) = delete;
+
+  /// Called after every generation with the new dataset records (in evaluation order) and the
+  /// statistics; return false to stop the run early (e.g. on SIGINT).
+  using Observer = std::function<bool(const IterationStats&, std::span<const GraspRecord>)>;
+  /// Runs until the budget is spent (stops after the generation in which the valid evaluations
+  /// exceed it, protocol 1.3) or the observer says stop. Returns the last statistics.
+  IterationStats run(const Observer& observer = {});
+
+  [[nodiscard]] const SearchConfig& config() const noexcept;
+  [[nodiscard]] const BehaviourGrid& grid() const noexcept;
+  [[nodiscard]] const prior::Prior& prior() const noexcept;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace qdgrasp::pipeline

@@ -1,0 +1,304 @@
+// A grasp-search run (include/qdgrasp/pipeline/grasp_search.hpp).
+#include "qdgrasp/pipeline/grasp_search.hpp"
+
+#include <chrono>
+
+#include "qdgrasp/qd/algorithms.hpp"
+#include "qdgrasp/qd/archive.hpp"
+#include "qdgrasp/qd/selectors.hpp"
+#include "qdgrasp/qd/variation.hpp"
+
+namespace qdgrasp::pipeline {
+
+namespace {
+
+struct Payload {
+  bool success = false;
+  int fitness = 0;
+};
+struct IsSuccess {
+  bool operator()(const Payload& p) const noexcept { return p.success; }
+};
+using SuccessRule = qd::SuccessFirstRule<IsSuccess>;
+using GraspArchive = qd::GridArchive<Payload, SuccessRule>;  // ME archives and the outcome grid
+using CmaArchive = qd::GridArchive<Payload>;                 // CMA-MAE / CMA-ME (objective rule)
+
+std::vector<Method> build_methods() {
+  std::vector<Method> out;
+  const std::pair<const char*, PriorKind> priors[] = {
+      {"contact", PriorKind::Contact}, {"approach", PriorKind::Approach}, {"antipodal", PriorKind::Antipodal}};
+  for (const auto& [name, kind] : priors) out.push_back({std::string(name) + "_rand", kind, Algorithm::Random});
+  out.push_back({"me_rand", PriorKind::Raw, Algorithm::MapElitesUniform});
+  out.push_back({"me_scs", PriorKind::Raw, Algorithm::MapElitesScs});
+  for (const auto& [name, kind] : priors) {
+    if (kind != PriorKind::Antipodal) out.push_back({std::string(name) + "_me_rand", kind, Algorithm::MapElitesUniform});
+    out.push_back({std::string(name) + "_me_scs", kind, Algorithm::MapElitesScs});
+  }
+  out.push_back({"cma_mae", PriorKind::Raw, Algorithm::CmaMae});
+  out.push_back({"contact_cma_mae", PriorKind::Contact, Algorithm::CmaMae});
+  out.push_back({"approach_cma_mae", PriorKind::Approach, Algorithm::CmaMae});
+  out.push_back({"cma_me", PriorKind::Raw, Algorithm::CmaMe});
+  out.push_back({"contact_cma_me", PriorKind::Contact, Algorithm::CmaMe});
+  out.push_back({"approach_cma_me", PriorKind::Approach, Algorithm::CmaMe});
+  return out;
+}
+
+}  // namespace
+
+const std::vector<Method>& methods() {
+  static const std::vector<Method> list = build_methods();
+  return list;
+}
+
+Method parse_method(const std::string& name) {
+  std::string known;
+  for (const Method& m : methods()) {
+    if (m.name == name) return m;
+    known += (known.empty() ? "" : ", ") + m.name;
+  }
+  throw InvalidArgument("method: unknown method '" + name + "' (known: " + known + ")");
+}
+
+std::unique_ptr<prior::Prior> make_prior(PriorKind kind) {
+  switch (kind) {
+    case PriorKind::Contact: return std::make_unique<prior::ContactPrior>(prior::ContactPrior::contact());
+    case PriorKind::Approach: return std::make_unique<prior::ContactPrior>(prior::ContactPrior::approach());
+    case PriorKind::Antipodal: return std::make_unique<prior::AntipodalPrior>();
+    case PriorKind::Raw: return std::make_unique<prior::RawPrior>();
+  }
+  throw InvalidArgument("make_prior: unknown prior kind");
+}
+
+const char* to_string(PriorKind kind) {
+  switch (kind) {
+    case PriorKind::Contact: return "contact";
+    case PriorKind::Approach: return "approach";
+    case PriorKind::Antipodal: return "antipodal";
+    case PriorKind::Raw: return "raw";
+  }
+  return "?";
+}
+
+void SearchConfig::validate() const {
+  QDGRASP_THROW_UNLESS(budget > 0, "budget: must be > 0");
+  QDGRASP_THROW_UNLESS(batch_size > 0, "batch_size: must be > 0");
+  QDGRASP_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0, "sigma: must be >= 0, got ", sigma);
+  QDGRASP_THROW_UNLESS(per_gene_probability >= 0.0 && per_gene_probability <= 1.0,
+                       "per_gene_probability: must be in [0, 1], got ", per_gene_probability);
+  QDGRASP_THROW_UNLESS(cma_emitters > 0 && cma_batch >= 2, "cma_emitters / cma_batch: need >= 1 emitter of >= 2, got ",
+                       cma_emitters, " x ", cma_batch);
+  QDGRASP_THROW_UNLESS(cma_sigma0 > 0.0, "cma_sigma0: must be > 0, got ", cma_sigma0);
+  QDGRASP_THROW_UNLESS(cma_learning_rate > 0.0 && cma_learning_rate <= 1.0, "cma_learning_rate: must be in (0, 1], got ",
+                       cma_learning_rate);
+  QDGRASP_THROW_UNLESS(std::isfinite(cma_threshold_min), "cma_threshold_min: must be finite");
+  QDGRASP_THROW_UNLESS(cell_size > 0.0, "cell_size: must be > 0, got ", cell_size);
+  QDGRASP_THROW_UNLESS(max_resample_rounds > 0, "max_resample_rounds: must be > 0");
+}
+
+BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object, double cell_size) {
+  const double side = prior::RawPrior::search_cube_side(gripper, object);
+  const geometry::Aabb box = object.visual_bounds(geometry::Frame::Com);
+  const Eigen::Vector3d centre = 0.5 * (box.min + box.max);
+  BehaviourGrid g;
+  g.lower = centre - Eigen::Vector3d::Constant(0.5 * side);
+  g.upper = centre + Eigen::Vector3d::Constant(0.5 * side);
+  g.bins = std::max<std::size_t>(1, static_cast<std::size_t>(side / cell_size));
+  return g;
+}
+
+struct GraspSearch::Impl {
+  std::shared_ptr<const gripper::Gripper> gripper;
+  std::shared_ptr<const geometry::ObjectModel> object;
+  std::shared_ptr<const eval::Evaluator> evaluator;
+  SearchConfig config;
+  std::unique_ptr<prior::Prior> prior;
+  prior::PriorScene scene;
+  BehaviourGrid grid;
+  Eigen::Index dim = 0;
+  std::uint64_t next_id = 0;
+  IterationStats stats;
+  std::chrono::steady_clock::time_point start;
+  GraspArchive outcome;  // protocol 10.5 / 11: success-first grid of everything evaluated
+
+  Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
+       std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
+      : gripper(std::move(g)), object(std::move(o)), evaluator(std::move(e)), config(std::move(c)),
+        prior(make_prior(config.method.prior)), scene(object, config.seed),
+        grid(behaviour_grid(*gripper, *object, config.cell_size)),
+        dim(Eigen::Index(prior->genome_size(*gripper))),
+        outcome(make_grasp_archive(Rng::stream(config.seed, "outcome-coin"))) {}
+
+  [[nodiscard]] qd::GridCells cells() const {
+    return qd::GridCells({grid.bins, grid.bins, grid.bins}, grid.lower, grid.upper);
+  }
+  [[nodiscard]] GraspArchive make_grasp_archive(Rng coin) const {
+    return GraspArchive(cells(), dim, {}, SuccessRule(IsSuccess{}, coin));
+  }
+
+  /// Maps and evaluates the columns of `genomes` (ids assigned in column order).
+  std::vector<GraspRecord> evaluate(const Eigen::Ref<const qd::Matrix>& genomes, std::size_t generation) {
+    const auto n = std::size_t(genomes.cols());
+    std::vector<eval::EvaluationRequest> requests(n);
+    std::vector<GraspRecord> records(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      records[i].id = next_id++;
+      records[i].generation = generation;
+      records[i].genome = genomes.col(Eigen::Index(i));
+      requests[i] = {prior->map(records[i].genome, scene, *gripper), records[i].id};
+      if (const auto* g = std::get_if<prior::Grasp>(&requests[i].grasp)) records[i].grasp = *g;
+    }
+    auto results = evaluator->evaluate_batch(requests, config.threads);
+    for (std::size_t i = 0; i < n; ++i) records[i].result = std::move(results[i]);
+    stats.evaluations_all += n;
+    return records;
+  }
+
+  /// Asks `ask(out)` for batches until `batch_size` valid grasps are collected (protocol 10.4).
+  template <typename Ask>
+  std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation) {
+    std::vector<GraspRecord> valid;
+    qd::Matrix genomes(dim, Eigen::Index(config.batch_size));
+    for (std::size_t round = 0; valid.size() < config.batch_size; ++round) {
+      QDGRASP_THROW_UNLESS(round < config.max_resample_rounds, "method ", config.method.name, ": no more than ",
+                           valid.size(), " valid grasps in ", round, " batches of ", config.batch_size,
+                           " (the prior rarely gives a pose that does not overlap the object)");
+      ask(genomes);
+      for (auto& r : evaluate(genomes, generation)) {
+        if (r.result.is_valid && valid.size() < config.batch_size) valid.push_back(std::move(r));
+        else if (r.result.is_valid) break;
+      }
+      if (!config.resample_invalid) break;
+    }
+    return valid;
+  }
+
+  static Payload payload_of(const GraspRecord& r) { return {r.result.success, r.result.fitness}; }
+
+  /// Outcome bookkeeping and the observer; false = stop.
+  bool report(std::vector<GraspRecord>& evaluated, const Observer& observer) {
+    std::vector<GraspRecord> reached;
+    for (auto& r : evaluated) {
+      if (!r.result.is_valid) continue;
+      ++stats.evaluations;
+      (void)outcome.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
+      if (r.result.success) {
+        ++stats.successes;
+        if (r.result.fitness == int(r.result.shakes.size()) && r.result.fitness > 0) ++stats.robust;
+      }
+      if (r.result.touched || r.result.success) reached.push_back(std::move(r));
+    }
+    stats.dataset_size += reached.size();
+    stats.success_cells = 0;
+    stats.qd_score = 0.0;
+    for (std::size_t s = 0; s < outcome.size(); ++s) {
+      if (outcome.payload(s).success) ++stats.success_cells;
+      stats.qd_score += outcome.payload(s).fitness;
+    }
+    stats.wall_seconds = eval::seconds_since(start);
+    const bool go_on = observer ? observer(stats, reached) : true;
+    ++stats.generation;
+    return go_on && stats.evaluations <= config.budget;
+  }
+
+  template <typename Selector>
+  IterationStats run_map_elites(Selector selector, const Observer& observer) {
+    GraspArchive archive = make_grasp_archive(Rng::stream(config.seed, "archive-coin"));
+    qd::RandomEmitter uniform(qd::Bounds::symmetric(dim), config.batch_size, Rng::stream(config.seed, "initial"));
+    qd::GaussianMutation mutation{config.sigma, config.per_gene_probability, qd::Bounds::symmetric(dim)};
+    qd::MapElitesEmitter emitter(qd::Vector::Zero(dim), config.batch_size, std::move(selector), mutation,
+                                 Rng::stream(config.seed, "emitter", 0));
+    bool go_on = true;
+    while (go_on) {
+      const auto ask = [&](qd::Matrix& out) {
+        if (archive.empty()) uniform.ask(archive, out);
+        else emitter.ask(archive, out);
+      };
+      auto batch = valid_batch(ask, stats.generation);
+      for (const auto& r : batch) {
+        (void)archive.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
+      }
+      stats.archive_size = archive.size();
+      go_on = report(batch, observer);
+    }
+    return stats;
+  }
+
+  IterationStats run_random(const Observer& observer) {
+    qd::RandomEmitter uniform(qd::Bounds::symmetric(dim), config.batch_size, Rng::stream(config.seed, "initial"));
+    bool go_on = true;
+    while (go_on) {
+      auto batch = valid_batch([&](qd::Matrix& out) { uniform.ask(outcome, out); }, stats.generation);
+      stats.archive_size = outcome.size();
+      go_on = report(batch, observer);
+    }
+    return stats;
+  }
+
+  IterationStats run_cma(bool mae, const Observer& observer) {
+    qd::ArchiveOptions knobs;
+    if (mae) {
+      knobs.learning_rate = config.cma_learning_rate;
+      knobs.threshold_min = config.cma_threshold_min;
+    }
+    CmaArchive archive(cells(), dim, knobs);
+    qd::CmaEsEmitterOptions options;
+    options.cma.sigma0 = config.cma_sigma0;
+    options.cma.batch_size = config.cma_batch;
+    options.ranker = mae ? qd::Ranker::Improvement : qd::Ranker::TwoStageImprovement;
+    // One x0 ~ U(-1, 1)^k shared by every emitter (protocol 10.6); solutions are clipped to
+    // [-1, 1] by the prior for evaluation only.
+    Rng x0_rng = Rng::stream(config.seed, "cma-x0");
+    qd::Vector x0(dim);
+    for (auto& v : x0) v = x0_rng.uniform(-1.0, 1.0);
+    auto scheduler = qd::make_cma_me(std::move(archive), x0, config.cma_emitters, options, config.seed);
+    qd::EvaluationBatch<Payload> told;
+    bool go_on = true;
+    while (go_on) {
+      const qd::Matrix& asked = scheduler.ask();
+      auto evaluated = evaluate(asked, stats.generation);
+      told.resize(evaluated.size(), 3);
+      for (std::size_t i = 0; i < evaluated.size(); ++i) {
+        const auto& r = evaluated[i].result;
+        // An invalid grasp cannot enter the archive; CMA-ES still needs a rank for it: the
+        // archive's threshold (never above an empty cell's) and its base position.
+        told.objectives[Eigen::Index(i)] = r.is_valid ? double(r.fitness) : config.cma_threshold_min - 1.0;
+        told.descriptors.col(Eigen::Index(i)) =
+            r.is_valid ? Eigen::Vector3d(r.descriptor) : Eigen::Vector3d(evaluated[i].grasp.base_pose.translation());
+        told.payloads[i] = payload_of(evaluated[i]);
+      }
+      scheduler.tell(told);
+      stats.archive_size = scheduler.archive().size();
+      go_on = report(evaluated, observer);
+    }
+    return stats;
+  }
+};
+
+GraspSearch::GraspSearch(std::shared_ptr<const gripper::Gripper> gripper,
+                         std::shared_ptr<const geometry::ObjectModel> object,
+                         std::shared_ptr<const eval::Evaluator> evaluator, SearchConfig config) {
+  QDGRASP_THROW_UNLESS(gripper && object && evaluator, "GraspSearch: gripper, object and evaluator are required");
+  config.validate();
+  impl_ = std::make_unique<Impl>(std::move(gripper), std::move(object), std::move(evaluator), std::move(config));
+}
+
+GraspSearch::~GraspSearch() = default;
+
+IterationStats GraspSearch::run(const Observer& observer) {
+  Impl& s = *impl_;
+  s.start = std::chrono::steady_clock::now();
+  switch (s.config.method.algorithm) {
+    case Algorithm::Random: return s.run_random(observer);
+    case Algorithm::MapElitesUniform: return s.run_map_elites(qd::UniformSelector{}, observer);
+    case Algorithm::MapElitesScs: return s.run_map_elites(qd::SuccessFirstSelector<IsSuccess>(IsSuccess{}), observer);
+    case Algorithm::CmaMae: return s.run_cma(true, observer);
+    case Algorithm::CmaMe: return s.run_cma(false, observer);
+  }
+  return s.stats;
+}
+
+const SearchConfig& GraspSearch::config() const noexcept { return impl_->config; }
+const BehaviourGrid& GraspSearch::grid() const noexcept { return impl_->grid; }
+const prior::Prior& GraspSearch::prior() const noexcept { return *impl_->prior; }
+
+}  // namespace qdgrasp::pipeline

@@ -1,0 +1,128 @@
+// The grasp-search pipeline: method names, the behaviour grid, budgets and counting, determinism
+// across thread counts, every algorithm running, early stop. Small batches keep it to seconds.
+#include <catch2/catch.hpp>
+
+#include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/pipeline/grasp_search.hpp"
+#include "qdgrasp/pipeline/resolve.hpp"
+
+using namespace qdgrasp;
+
+namespace {
+
+struct Fixture {
+  std::shared_ptr<const gripper::Gripper> hand =
+      std::make_shared<const gripper::Gripper>(gripper::load_gripper_preset("builtin:parallel"));
+  std::shared_ptr<const geometry::ObjectModel> object =
+      std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("box"));
+  std::shared_ptr<const eval::BulletEvaluator> evaluator = std::make_shared<const eval::BulletEvaluator>(hand, object);
+
+  pipeline::SearchConfig config(const std::string& method, std::size_t budget, unsigned threads = 1) const {
+    pipeline::SearchConfig c;
+    c.method = pipeline::parse_method(method);
+    c.budget = budget;
+    c.batch_size = 30;
+    c.cma_emitters = 2;
+    c.cma_batch = 15;
+    c.threads = threads;
+    c.seed = 4;
+    return c;
+  }
+  std::vector<pipeline::GraspRecord> dataset(const pipeline::SearchConfig& c, pipeline::IterationStats* last = nullptr) const {
+    std::vector<pipeline::GraspRecord> out;
+    pipeline::GraspSearch search(hand, object, evaluator, c);
+    const auto stats = search.run([&](const pipeline::IterationStats&, std::span<const pipeline::GraspRecord> r) {
+      out.insert(out.end(), r.begin(), r.end());
+      return true;
+    });
+    if (last) *last = stats;
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("Method names of the paper map to a prior and an algorithm", "[pipeline]") {
+  CHECK(pipeline::methods().size() == 16);
+  const auto m = pipeline::parse_method("approach_me_scs");
+  CHECK(m.prior == pipeline::PriorKind::Approach);
+  CHECK(m.algorithm == pipeline::Algorithm::MapElitesScs);
+  CHECK(pipeline::parse_method("me_rand").prior == pipeline::PriorKind::Raw);
+  CHECK(pipeline::parse_method("antipodal_rand").algorithm == pipeline::Algorithm::Random);
+  CHECK(pipeline::parse_method("contact_cma_mae").algorithm == pipeline::Algorithm::CmaMae);
+  CHECK_THROWS_WITH(pipeline::parse_method("me_scss"), Catch::Contains("unknown method 'me_scss'") &&
+                                                           Catch::Contains("contact_me_scs"));
+}
+
+TEST_CASE("The behaviour grid: cube of hand + object sides around the object, 1 cm voxels", "[pipeline]") {
+  const Fixture f;
+  const auto grid = pipeline::behaviour_grid(*f.hand, *f.object, 0.01);
+  const double side = prior::RawPrior::search_cube_side(*f.hand, *f.object);
+  CHECK((grid.upper - grid.lower).maxCoeff() == Approx(side));
+  CHECK((grid.upper - grid.lower).minCoeff() == Approx(side));
+  CHECK(grid.bins == std::size_t(side / 0.01));
+  const auto box = f.object->visual_bounds();
+  CHECK(((grid.upper + grid.lower) / 2 - (box.max + box.min) / 2).norm() < 1e-12);
+}
+
+TEST_CASE("Budgets count valid evaluations and stop after the generation that exceeds them", "[pipeline]") {
+  const Fixture f;
+  pipeline::IterationStats last;
+  const auto data = f.dataset(f.config("contact_me_scs", 60), &last);
+  // 30 per generation: 30, 60 (not > 60), 90 -> stop (protocol 1.3's strict comparison).
+  CHECK(last.evaluations == 90);
+  CHECK(last.generation == 3);
+  CHECK(last.evaluations_all >= last.evaluations);
+  CHECK(last.dataset_size == data.size());
+  CHECK(last.successes <= last.dataset_size);
+  std::size_t successes = 0;
+  for (const auto& r : data) {
+    CHECK((r.result.touched || r.result.success));
+    successes += r.result.success ? 1 : 0;
+  }
+  CHECK(successes == last.successes);
+  CHECK(last.successes > 0);
+  CHECK(last.success_cells > 0);
+  CHECK(last.success_cells <= last.successes);
+}
+
+TEST_CASE("One seed, one dataset: 1 and 2 threads give identical records", "[pipeline]") {
+  const Fixture f;
+  const auto a = f.dataset(f.config("contact_me_scs", 30, 1));
+  const auto b = f.dataset(f.config("contact_me_scs", 30, 2));
+  REQUIRE(a.size() == b.size());
+  REQUIRE_FALSE(a.empty());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    REQUIRE(a[i].id == b[i].id);
+    REQUIRE(a[i].genome == b[i].genome);
+    REQUIRE(a[i].result.fitness == b[i].result.fitness);
+    REQUIRE(a[i].result.joints_after == b[i].result.joints_after);
+  }
+}
+
+TEST_CASE("Every algorithm runs: random sampling, ME_rand, CMA-MAE, CMA-ME", "[pipeline]") {
+  const Fixture f;
+  for (const char* method : {"contact_rand", "me_rand", "approach_me_rand", "contact_cma_mae", "cma_me"}) {
+    INFO(method);
+    pipeline::IterationStats last;
+    (void)f.dataset(f.config(method, 30), &last);
+    CHECK(last.evaluations > 30);
+    CHECK(last.evaluations_all >= last.evaluations);
+    CHECK(last.archive_size > 0);
+  }
+}
+
+TEST_CASE("The observer can stop a run; bad settings are errors naming the field", "[pipeline]") {
+  const Fixture f;
+  pipeline::GraspSearch search(f.hand, f.object, f.evaluator, f.config("contact_me_scs", 1000));
+  const auto last = search.run([](const pipeline::IterationStats&, std::span<const pipeline::GraspRecord>) { return false; });
+  CHECK(last.generation == 1);
+  CHECK(last.evaluations == 30);
+
+  auto bad = f.config("contact_me_scs", 10);
+  bad.per_gene_probability = 1.5;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("per_gene_probability"));
+  CHECK_THROWS_WITH(pipeline::resolve_object("no_such_object", "/nonexistent"), Catch::Contains("no_such_object"));
+  CHECK_THROWS_WITH(pipeline::resolve_gripper("panda_2f", "/nonexistent"), Catch::Contains("assets"));
+}
