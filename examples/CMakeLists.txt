@@ -13,6 +13,6 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(yaml-cpp REQUIRED)
 add_executable(qdgrasp qdgrasp.cpp)
-target_link_libraries(qdgrasp PRIVATE qdgrasp::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
+target_link_libraries(qdgrasp PRIVATE qdgrasp::io CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
   qdgrasp_program_options)
 install(TARGETS qdgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

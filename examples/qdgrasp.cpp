@@ -18,6 +18,7 @@
 
 #include "qdgrasp/eval/bullet_evaluator.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/io/acronym.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 #include "qdgrasp/pipeline/resolve.hpp"
 #include "qdgrasp/version.hpp"
@@ -69,6 +70,22 @@ void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geom
   for (Eigen::Index i = 0; i < e.joints_after.size(); ++i) out << ',' << e.joints_after[i];
   for (Eigen::Index g = 0; g < r.genome.size(); ++g) out << ',' << r.genome[g];
   out << '\n';
+}
+
+/// The object's visual mesh in its mesh-file frame as OBJ: the mesh /object/file points to.
+void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
+  std::ofstream out(file);
+  out.precision(9);
+  const geometry::Vector3 offset = object.com_in_mesh;
+  for (Eigen::Index i = 0; i < object.visual.vertices.cols(); ++i) {
+    const geometry::Vector3 v = object.visual.vertices.col(i) + offset;
+    out << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  }
+  for (Eigen::Index t = 0; t < object.visual.triangles.cols(); ++t) {
+    out << "f " << object.visual.triangles(0, t) + 1 << ' ' << object.visual.triangles(1, t) + 1 << ' '
+        << object.visual.triangles(2, t) + 1 << '\n';
+  }
+  QDGRASP_THROW_UNLESS(out.good(), file.string(), ": write failed");
 }
 
 struct RunOptions {
@@ -129,10 +146,26 @@ int run(const RunOptions& o) {
 
   const fs::path dir = o.out.empty() ? fs::path("runs") / (o.method + "_seed" + std::to_string(o.seed)) : fs::path(o.out);
   fs::create_directories(dir);
+  const YAML::Node effective = effective_config(o, config, physics);
   {
     std::ofstream cfg(dir / "config.yaml");
-    cfg << effective_config(o, config, physics) << '\n';
+    cfg << effective << '\n';
   }
+  // The mesh the HDF5 file's /object/file names, relative to the run folder (the mesh root).
+  fs::create_directories(dir / "meshes");
+  const std::string mesh_name = "meshes/" + (scene.object->name.empty() ? std::string("object") : scene.object->name) + ".obj";
+  write_obj(dir / mesh_name, *scene.object);
+  io::AcronymInfo h5info;
+  h5info.object_file = mesh_name;
+  h5info.object_friction = physics.lateral_friction;
+  h5info.gripper_type = scene.hand->description.name;
+  h5info.seed = o.seed;
+  {
+    YAML::Emitter text;
+    text << effective;
+    h5info.config_text = text.c_str();
+  }
+  std::vector<pipeline::GraspRecord> dataset;
   // Rows are appended and flushed after every generation: an interrupted run keeps every grasp of
   // the completed generations in files that parse.
   std::ofstream grasps(dir / "grasps.csv");
@@ -146,6 +179,10 @@ int run(const RunOptions& o) {
   const auto observer = [&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> records) {
     for (const auto& r : records) write_csv_row(grasps, r, *scene.object);
     grasps.flush();
+    // The HDF5 file is rewritten whole and renamed into place after every generation, so an
+    // interrupted run leaves the file of the last completed generation.
+    dataset.insert(dataset.end(), records.begin(), records.end());
+    io::write_acronym(dir / "grasps.h5", dataset, *scene.hand, *scene.object, h5info);
     stats << s.generation << ',' << s.evaluations << ',' << s.evaluations_all << ',' << s.wall_seconds << ','
           << s.archive_size << ',' << s.dataset_size << ',' << s.successes << ',' << s.robust << ',' << s.success_cells
           << ',' << s.qd_score << '\n';
@@ -180,7 +217,7 @@ int run(const RunOptions& o) {
       {"grid", {{"lower", {search.grid().lower.x(), search.grid().lower.y(), search.grid().lower.z()}},
                 {"upper", {search.grid().upper.x(), search.grid().upper.y(), search.grid().upper.z()}},
                 {"bins", search.grid().bins}}},
-      {"files", {"grasps.csv", "stats.csv", "summary.json", "config.yaml"}}};
+      {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", mesh_name}}};
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
   std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations in %.1f s; dataset in %s\n", last.successes,
               last.robust, last.evaluations, last.wall_seconds, fs::absolute(dir).string().c_str());

@@ -89,7 +89,17 @@ if(TARGET qdgrasp_example_custom_prior)
   add_test(NAME example_custom_evaluator COMMAND qdgrasp_example_custom_evaluator)
 endif()
 if(TARGET qdgrasp)
+  # Debian's python3 with python3-h5py reads grasps.h5 back with the ACRONYM loaders' statements.
+  find_program(QDGRASP_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  set(QDGRASP_H5PY_PYTHON "")
+  if(QDGRASP_PYTHON3)
+    execute_process(COMMAND ${QDGRASP_PYTHON3} -c "import h5py, numpy" RESULT_VARIABLE no_h5py OUTPUT_QUIET ERROR_QUIET)
+    if(no_h5py EQUAL 0)
+      set(QDGRASP_H5PY_PYTHON ${QDGRASP_PYTHON3})
+    endif()
+  endif()
   add_test(NAME qdgrasp_program_end_to_end
     COMMAND ${CMAKE_COMMAND} -DQDGRASP=$<TARGET_FILE:qdgrasp> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
+            -DPYTHON=${QDGRASP_H5PY_PYTHON} -DCHECK_H5=${CMAKE_CURRENT_SOURCE_DIR}/cli/check_acronym.py
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cmake)
 endif()

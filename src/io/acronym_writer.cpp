@@ -1,0 +1,193 @@
+// ACRONYM-compatible HDF5 writer (include/qdgrasp/io/acronym.hpp), HDF5 C++ API.
+#include "qdgrasp/io/acronym.hpp"
+
+#include <H5Cpp.h>
+
+#include <algorithm>
+
+#include "qdgrasp/version.hpp"
+
+namespace qdgrasp::io {
+
+using geometry::Isometry3;
+
+namespace {
+
+constexpr int kGzipLevel = 4;
+
+H5::StrType utf8_string() {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  type.setCset(H5T_CSET_UTF8);
+  return type;
+}
+
+void write_string(H5::Group& group, const std::string& name, const std::string& value) {
+  const H5::StrType type = utf8_string();
+  H5::DataSet ds = group.createDataSet(name, type, H5::DataSpace(H5S_SCALAR));
+  ds.write(value, type);
+}
+
+void write_strings(H5::Group& group, const std::string& name, const std::vector<std::string>& values) {
+  const H5::StrType type = utf8_string();
+  const hsize_t n = values.size();
+  H5::DataSet ds = group.createDataSet(name, type, H5::DataSpace(1, &n));
+  std::vector<const char*> pointers;
+  for (const auto& v : values) pointers.push_back(v.c_str());
+  if (n > 0) ds.write(pointers.data(), type);
+}
+
+void write_scalar(H5::Group& group, const std::string& name, double value) {
+  H5::DataSet ds = group.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+  ds.write(&value, H5::PredType::NATIVE_DOUBLE);
+}
+
+/// A row-major array of `dims`, chunked along the first (record) axis and gzip-compressed.
+template <typename T>
+void write_array(H5::Group& group, const std::string& name, const std::vector<hsize_t>& dims, const std::vector<T>& data,
+                 const H5::PredType& type) {
+  std::vector<hsize_t> max = dims;
+  max[0] = H5S_UNLIMITED;
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = std::clamp<hsize_t>(dims[0], 1, 4096);
+  for (std::size_t i = 1; i < chunk.size(); ++i) chunk[i] = std::max<hsize_t>(chunk[i], 1);
+  H5::DSetCreatPropList props;
+  props.setChunk(int(chunk.size()), chunk.data());
+  props.setDeflate(kGzipLevel);
+  H5::DataSet ds = group.createDataSet(name, type, H5::DataSpace(int(dims.size()), dims.data(), max.data()), props);
+  if (!data.empty()) ds.write(data.data(), type);
+}
+
+void write_vector(H5::Group& group, const std::string& name, const Eigen::VectorXd& v) {
+  const hsize_t n = hsize_t(v.size());
+  H5::DataSet ds = group.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
+  if (n > 0) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+}
+
+void attribute(H5::H5File& file, const std::string& name, const std::string& value) {
+  const H5::StrType type = utf8_string();
+  H5::Attribute a = file.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  a.write(type, value);
+}
+
+}  // namespace
+
+Eigen::Matrix3d export_rotation(const gripper::Gripper& gripper) {
+  const auto& d = gripper.description;
+  if (!(d.max_opening > 0.0) || d.actuated_joints.empty()) return Eigen::Matrix3d::Identity();
+  // The closing axis: the first actuated prismatic joint's axis, in the base frame at q = 0.
+  for (const auto& a : d.actuated_joints) {
+    const int j = gripper.hand.joint_index(a.name);
+    const auto& joint = gripper.hand.joints[std::size_t(j)];
+    if (joint.type != gripper::JointType::Prismatic) continue;
+    const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(Eigen::Index(gripper.hand.dof()));
+    const auto poses = gripper.hand.forward_kinematics(Isometry3::Identity(), q0);
+    const Eigen::Vector3d closing = (poses[std::size_t(joint.parent_link)].rotation() * joint.origin.rotation() * joint.axis).normalized();
+    const Eigen::Vector3d approach = d.approach_axis.normalized();
+    Eigen::Matrix3d r;
+    r.col(0) = (closing - closing.dot(approach) * approach).normalized();
+    r.col(2) = approach;
+    r.col(1) = r.col(2).cross(r.col(0));
+    return r;
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
+std::string export_frame_description(const gripper::Gripper& gripper) {
+  if (!export_rotation(gripper).isIdentity(0.0)) {
+    return "ACRONYM gripper frame: origin at the hand base (URDF link '" + gripper.description.base_link +
+           "'), +z the approach direction, fingers closing along +-x";
+  }
+  return "the hand's base frame: URDF link '" + gripper.description.base_link + "' (approach axis (" +
+         std::to_string(gripper.description.approach_axis.x()) + ", " +
+         std::to_string(gripper.description.approach_axis.y()) + ", " +
+         std::to_string(gripper.description.approach_axis.z()) + "))";
+}
+
+void write_acronym(const std::filesystem::path& file, std::span<const pipeline::GraspRecord> records,
+                   const gripper::Gripper& gripper, const geometry::ObjectModel& object, const AcronymInfo& info) {
+  QDGRASP_THROW_UNLESS(!std::filesystem::path(info.object_file).is_absolute(), file.string(),
+                       ": /object/file must be relative to a mesh root, got '", info.object_file, "'");
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  const Eigen::Matrix3d to_export = export_rotation(gripper);
+  std::vector<std::string> joint_names;
+  for (const auto& j : gripper.hand.joints) {
+    if (j.movable()) joint_names.push_back(j.name);
+  }
+  const hsize_t n = records.size(), nj = joint_names.size();
+  const hsize_t ng = records.empty() ? 0 : hsize_t(records.front().genome.size());
+  std::vector<double> transforms, fitness, robustness, configurations, pregrasp, descriptor, genome;
+  std::vector<std::int64_t> labels, ids, generations;
+  transforms.reserve(n * 16);
+  for (const auto& r : records) {
+    Isometry3 t = object.convert(r.result.base_pose, geometry::Frame::Com, geometry::Frame::Mesh);
+    t.linear() = t.linear() * to_export;
+    const Eigen::Matrix4d m = t.matrix();
+    for (int i = 0; i < 4; ++i) {
+      for (int k = 0; k < 4; ++k) transforms.push_back(m(i, k));  // row-major
+    }
+    labels.push_back(r.result.success ? 1 : 0);
+    fitness.push_back(double(r.result.fitness));
+    robustness.push_back(r.result.dr_trials > 0 ? r.result.eta_sim2real() : std::numeric_limits<double>::quiet_NaN());
+    QDGRASP_THROW_UNLESS(hsize_t(r.result.joints_after.size()) == nj && hsize_t(r.genome.size()) == ng, file.string(),
+                         ": record ", r.id, " has ", r.result.joints_after.size(), " joints and ", r.genome.size(),
+                         " genes, expected ", nj, " and ", ng);
+    configurations.insert(configurations.end(), r.result.joints_after.data(), r.result.joints_after.data() + nj);
+    pregrasp.insert(pregrasp.end(), r.result.joints_before.data(), r.result.joints_before.data() + nj);
+    descriptor.insert(descriptor.end(), r.result.descriptor.data(), r.result.descriptor.data() + 3);
+    genome.insert(genome.end(), r.genome.data(), r.genome.data() + ng);
+    ids.push_back(std::int64_t(r.id));
+    generations.push_back(std::int64_t(r.generation));
+  }
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File h5(tmp.string(), H5F_ACC_TRUNC);
+    H5::Group grasps = h5.createGroup("grasps");
+    write_array(grasps, "transforms", {n, 4, 4}, transforms, H5::PredType::NATIVE_DOUBLE);
+    H5::Group qualities = grasps.createGroup("qualities");
+    H5::Group flex = qualities.createGroup("flex");
+    write_array(flex, "object_in_gripper", {n}, labels, H5::PredType::NATIVE_INT64);
+    H5::Group bullet = qualities.createGroup("bullet");
+    write_array(bullet, "object_in_gripper", {n}, labels, H5::PredType::NATIVE_INT64);
+    write_array(bullet, "fitness", {n}, fitness, H5::PredType::NATIVE_DOUBLE);
+    write_array(bullet, "robustness", {n}, robustness, H5::PredType::NATIVE_DOUBLE);
+    write_strings(grasps, "joint_names", joint_names);
+    write_array(grasps, "configurations", {n, nj}, configurations, H5::PredType::NATIVE_DOUBLE);
+    write_array(grasps, "pregrasp_configurations", {n, nj}, pregrasp, H5::PredType::NATIVE_DOUBLE);
+    H5::Group qd = grasps.createGroup("qd");
+    write_array(qd, "descriptor", {n, 3}, descriptor, H5::PredType::NATIVE_DOUBLE);
+    write_array(qd, "genome", {n, ng}, genome, H5::PredType::NATIVE_DOUBLE);
+    write_array(qd, "id", {n}, ids, H5::PredType::NATIVE_INT64);
+    write_array(qd, "generation", {n}, generations, H5::PredType::NATIVE_INT64);
+
+    H5::Group obj = h5.createGroup("object");
+    write_string(obj, "file", info.object_file);
+    write_scalar(obj, "scale", info.object_scale);
+    write_scalar(obj, "mass", object.mass);
+    write_scalar(obj, "friction", info.object_friction);
+    write_vector(obj, "com", object.com_in_mesh);
+    H5::Group grip = h5.createGroup("gripper");
+    write_string(grip, "type", info.gripper_type);
+    write_vector(grip, "configuration", gripper.open_configuration());
+
+    attribute(h5, "format", "acronym");
+    attribute(h5, "format_version", "1");
+    attribute(h5, "generator", "qdgrasp");
+    attribute(h5, "generator_version", std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor) + "." +
+                                           std::to_string(kVersionPatch));
+    attribute(h5, "seed", std::to_string(info.seed));
+    attribute(h5, "units", "m");
+    attribute(h5, "gripper_frame", export_frame_description(gripper));
+    attribute(h5, "transforms_frame", "T_object<-gripper: the gripper frame in the object's mesh-file frame");
+    attribute(h5, "config", info.config_text);
+    h5.close();
+  } catch (const H5::Exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error(file.string() + ": HDF5 error in " + e.getFuncName() + ": " + e.getDetailMsg());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  QDGRASP_THROW_UNLESS(!ec, file.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
+}
+
+}  // namespace qdgrasp::io
