@@ -13,12 +13,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <thread>
 #include <unistd.h>
 
 #include "qdgrasp/eval/bullet_evaluator.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/io/acronym.hpp"
+#include "qdgrasp/io/coverage.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 #include "qdgrasp/pipeline/resolve.hpp"
 #include "qdgrasp/version.hpp"
@@ -99,6 +101,7 @@ struct RunOptions {
   std::string assets = "../shared/assets";
   int dr_trials = 0;
   std::size_t batch = 500;
+  std::string reference;
 };
 
 YAML::Node effective_config(const RunOptions& o, const pipeline::SearchConfig& c, const eval::BulletOptions& b) {
@@ -166,13 +169,19 @@ int run(const RunOptions& o) {
     h5info.config_text = text.c_str();
   }
   std::vector<pipeline::GraspRecord> dataset;
+  // Coverage against a reference set (protocol 11), when one is given.
+  std::optional<io::ReferenceSet> reference;
+  if (!o.reference.empty()) reference = io::read_reference(o.reference);
+  io::ReferenceSet found;
+  io::Coverage cvg;
   // Rows are appended and flushed after every generation: an interrupted run keeps every grasp of
   // the completed generations in files that parse.
   std::ofstream grasps(dir / "grasps.csv");
   std::ofstream stats(dir / "stats.csv");
   grasps.precision(9);
   write_csv_header(grasps, *scene.hand, Eigen::Index(search.prior().genome_size(*scene.hand)));
-  stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,qd_score\n";
+  stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
+           "qd_score,coverage,robust_coverage\n";
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -183,9 +192,21 @@ int run(const RunOptions& o) {
     // interrupted run leaves the file of the last completed generation.
     dataset.insert(dataset.end(), records.begin(), records.end());
     io::write_acronym(dir / "grasps.h5", dataset, *scene.hand, *scene.object, h5info);
+    for (const auto& r : records) {
+      if (!r.result.success) continue;
+      const auto p = scene.object->convert_point(r.result.base_pose.translation(), geometry::Frame::Com, geometry::Frame::Mesh);
+      found.add(io::position_key(p.x(), p.y(), p.z()), r.result.fitness);
+    }
     stats << s.generation << ',' << s.evaluations << ',' << s.evaluations_all << ',' << s.wall_seconds << ','
           << s.archive_size << ',' << s.dataset_size << ',' << s.successes << ',' << s.robust << ',' << s.success_cells
-          << ',' << s.qd_score << '\n';
+          << ',' << s.qd_score << ',';
+    if (reference) {
+      cvg = io::coverage(found, *reference, int(physics.shakes.size()));
+      stats << cvg.cvg() << ',' << cvg.robust_cvg();
+    } else {
+      stats << ',';
+    }
+    stats << '\n';
     stats.flush();
     const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
     const double eta = rate > 0 ? double(config.budget > s.evaluations ? config.budget - s.evaluations : 0) / rate : 0.0;
@@ -214,6 +235,8 @@ int run(const RunOptions& o) {
       {"robust", last.robust},
       {"success_cells", last.success_cells},
       {"qd_score", last.qd_score},
+      {"coverage", reference ? nlohmann::json(cvg.cvg()) : nlohmann::json(nullptr)},
+      {"robust_coverage", reference ? nlohmann::json(cvg.robust_cvg()) : nlohmann::json(nullptr)},
       {"grid", {{"lower", {search.grid().lower.x(), search.grid().lower.y(), search.grid().lower.z()}},
                 {"upper", {search.grid().upper.x(), search.grid().upper.y(), search.grid().upper.z()}},
                 {"bins", search.grid().bins}}},
@@ -282,6 +305,24 @@ int evaluate(const EvaluateOptions& o) {
   return 0;
 }
 
+int coverage(const std::string& run_dir, const std::string& reference_csv) {
+  const io::Coverage c = io::coverage(io::successful_positions(run_dir), io::read_reference(reference_csv));
+  const nlohmann::json out = {{"run", run_dir},           {"reference", reference_csv},
+                              {"reference_size", c.reference_size}, {"covered", c.covered},
+                              {"cvg", c.cvg()},           {"reference_robust", c.reference_robust},
+                              {"covered_robust", c.covered_robust}, {"robust_cvg", c.robust_cvg()}};
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+}
+
+int reference(const std::string& out_csv, const std::vector<std::string>& runs) {
+  io::ReferenceSet merged;
+  for (const auto& run : runs) merged.merge(io::successful_positions(run));
+  io::write_reference(out_csv, merged);
+  std::printf("%zu unique successful positions from %zu runs written to %s\n", merged.size(), runs.size(), out_csv.c_str());
+  return 0;
+}
+
 int list(const std::string& assets) {
   std::printf("hands: builtin:parallel");
   for (const auto& entry : fs::directory_iterator(gripper::preset_directory())) {
@@ -321,6 +362,19 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--dr-trials", ro.dr_trials, "domain-randomised trials per successful grasp")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   run_cmd->add_option("--batch", ro.batch, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
+  run_cmd->add_option("--reference", ro.reference, "reference set (x,y,z,fitness CSV): coverage per generation")
+      ->check(CLI::ExistingFile);
+
+  std::string cov_run, cov_reference;
+  CLI::App* cov_cmd = app.add_subcommand("coverage", "cvg(G) of a run against a reference set");
+  cov_cmd->add_option("--run", cov_run, "run folder")->required()->check(CLI::ExistingDirectory);
+  cov_cmd->add_option("--reference", cov_reference, "reference CSV")->required()->check(CLI::ExistingFile);
+
+  std::string ref_out;
+  std::vector<std::string> ref_runs;
+  CLI::App* ref_cmd = app.add_subcommand("reference", "merge runs into a reference set S_G");
+  ref_cmd->add_option("--out", ref_out, "reference CSV to write")->required();
+  ref_cmd->add_option("runs", ref_runs, "run folders")->required()->check(CLI::ExistingDirectory);
 
   EvaluateOptions eo;
   CLI::App* eval_cmd = app.add_subcommand("evaluate", "simulate one grasp and print its outcome");
@@ -342,6 +396,8 @@ int main(int argc, char** argv) {
     if (*run_cmd) return run(ro);
     if (*eval_cmd) return evaluate(eo);
     if (*list_cmd) return list(list_assets);
+    if (*cov_cmd) return coverage(cov_run, cov_reference);
+    if (*ref_cmd) return reference(ref_out, ref_runs);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qdgrasp: %s\n", e.what());
     return 2;

@@ -70,6 +70,12 @@ add_executable(qdgrasp_test_pipeline pipeline/test_grasp_search.cpp)
 target_link_libraries(qdgrasp_test_pipeline PRIVATE qdgrasp::pipeline qdgrasp_catch_main qdgrasp_program_options)
 catch_discover_tests(qdgrasp_test_pipeline)
 
+# Datasets and metrics (io): coverage and reference sets.
+add_executable(qdgrasp_test_io io/test_coverage.cpp)
+target_link_libraries(qdgrasp_test_io PRIVATE qdgrasp::io qdgrasp_catch_main qdgrasp_program_options)
+target_compile_definitions(qdgrasp_test_io PRIVATE QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
+catch_discover_tests(qdgrasp_test_io)
+
 # The consumer project builds against the *installed* package (tests/consumer).
 add_test(NAME consumer_of_installed_package
   COMMAND ${CMAKE_COMMAND}

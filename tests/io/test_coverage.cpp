@@ -1,0 +1,65 @@
+// Coverage and reference sets on hand-made inputs: exact numbers, numpy's rounding, errors.
+#include <catch2/catch.hpp>
+
+#include "../geometry/test_support.hpp"
+#include "qdgrasp/common/error.hpp"
+#include "qdgrasp/io/coverage.hpp"
+
+using namespace qdgrasp;
+
+namespace {
+const char* kHeader = "id,generation,status,success,touched,fitness,x,y,z,qx,qy,qz,qw\n";
+}
+
+TEST_CASE("Positions round as numpy's around(x, 2): half to even", "[io][coverage]") {
+  CHECK(io::position_key(0.125, 0.375, -0.125) == io::PositionKey{12, 38, -12});
+  CHECK(io::position_key(0.004, 0.006, -0.006) == io::PositionKey{0, 1, -1});
+  CHECK(io::position_key(0.07, 0.1, 0.29) == io::PositionKey{7, 10, 29});
+}
+
+TEST_CASE("Reference from runs, coverage of a run: exact counts", "[io][coverage]") {
+  test::ScratchDir dir("coverage");
+  std::filesystem::create_directories(dir.path / "run_a");
+  std::filesystem::create_directories(dir.path / "run_b");
+  // run a: successes at (1,0,0) cm with fitness 2 (twice, one key), (2,0,0) fitness 1; a failure at (3,0,0).
+  dir.write("run_a/grasps.csv", std::string(kHeader) +
+                                    "0,0,grasped,1,1,2,0.0101,0,0,0,0,0,1\n"
+                                    "1,0,grasped,1,1,1,0.0099,0,0,0,0,0,1\n"
+                                    "2,0,grasped,1,1,1,0.02,0,0,0,0,0,1\n"
+                                    "3,0,no_contact,0,1,0,0.03,0,0,0,0,0,1\n");
+  // run b: (2,0,0) now fitness 2, and (4,0,0) fitness 0 (success, no shake survived).
+  dir.write("run_b/grasps.csv", std::string(kHeader) +
+                                    "0,0,grasped,1,1,2,0.02,0.0,0.0,0,0,0,1\n"
+                                    "1,0,grasped,1,1,0,0.04,0.0,0.0,0,0,0,1\n");
+  io::ReferenceSet reference = io::successful_positions(dir.path / "run_a");
+  reference.merge(io::successful_positions(dir.path / "run_b"));
+  REQUIRE(reference.size() == 3);
+  CHECK(reference.best_fitness.at({1, 0, 0}) == 2);
+  CHECK(reference.best_fitness.at({2, 0, 0}) == 2);
+  CHECK(reference.best_fitness.at({4, 0, 0}) == 0);
+
+  io::write_reference(dir.path / "ref.csv", reference);
+  const io::ReferenceSet back = io::read_reference(dir.path / "ref.csv");
+  CHECK(back.best_fitness == reference.best_fitness);
+
+  const io::Coverage a = io::coverage(io::successful_positions(dir.path / "run_a"), back);
+  CHECK(a.reference_size == 3);
+  CHECK(a.covered == 2);  // (1,0,0) and (2,0,0)
+  CHECK(a.cvg() == Approx(2.0 / 3.0));
+  CHECK(a.reference_robust == 2);  // (1,0,0) and (2,0,0) reach fitness 2 in the reference
+  CHECK(a.covered_robust == 1);    // run a is robust only at (1,0,0)
+  CHECK(a.robust_cvg() == Approx(0.5));
+  const io::Coverage b = io::coverage(io::successful_positions(dir.path / "run_b"), back);
+  CHECK(b.covered == 2);
+  CHECK(b.covered_robust == 1);
+}
+
+TEST_CASE("Bad coverage inputs name the file, line and column", "[io][coverage]") {
+  test::ScratchDir dir("coverage_bad");
+  dir.write("ref.csv", "x,y,z,fitness\n0.01,0.02,abc,2\n");
+  CHECK_THROWS_WITH(io::read_reference(dir.path / "ref.csv"), Catch::Contains("ref.csv:2") && Catch::Contains("'z'") &&
+                                                                   Catch::Contains("abc"));
+  dir.write("nofit.csv", "x,y,z\n0,0,0\n");
+  CHECK_THROWS_WITH(io::read_reference(dir.path / "nofit.csv"), Catch::Contains("no column 'fitness'"));
+  CHECK_THROWS_WITH(io::successful_positions(dir.path / "missing_run"), Catch::Contains("cannot open"));
+}
