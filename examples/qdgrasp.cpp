@@ -5,7 +5,6 @@
 // Every error names the flag or field and the value, and exits with status 2.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <atomic>
 #include <csignal>
@@ -21,6 +20,7 @@
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/io/acronym.hpp"
 #include "qdgrasp/io/coverage.hpp"
+#include "qdgrasp/io/run_config.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 #include "qdgrasp/pipeline/resolve.hpp"
 #include "qdgrasp/version.hpp"
@@ -90,70 +90,24 @@ void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
   QDGRASP_THROW_UNLESS(out.good(), file.string(), ": write failed");
 }
 
-struct RunOptions {
-  std::string hand = "builtin:parallel";
-  std::string object = "builtin:mug";
-  std::string method = "contact_me_scs";
-  std::size_t budget = 6000;
-  unsigned threads = 0;
-  std::uint64_t seed = 0;
-  std::string out;
-  std::string assets = "../shared/assets";
-  int dr_trials = 0;
-  std::size_t batch = 500;
-  std::string reference;
-};
-
-YAML::Node effective_config(const RunOptions& o, const pipeline::SearchConfig& c, const eval::BulletOptions& b) {
-  YAML::Node n;
-  n["qdgrasp_version"] = kVersion;
-  n["hand"] = o.hand;
-  n["object"] = o.object;
-  n["assets"] = o.assets;
-  n["method"] = c.method.name;
-  n["budget"] = c.budget;
-  n["seed"] = c.seed;
-  n["threads"] = c.threads;
-  n["batch_size"] = c.batch_size;
-  n["sigma"] = c.sigma;
-  n["per_gene_probability"] = c.per_gene_probability;
-  n["cma"]["emitters"] = c.cma_emitters;
-  n["cma"]["batch"] = c.cma_batch;
-  n["cma"]["sigma0"] = c.cma_sigma0;
-  n["cma"]["learning_rate"] = c.cma_learning_rate;
-  n["cma"]["threshold_min"] = c.cma_threshold_min;
-  n["cell_size"] = c.cell_size;
-  n["resample_invalid"] = c.resample_invalid;
-  n["protocol"]["time_step"] = b.time_step;
-  n["protocol"]["solver_iterations"] = b.solver_iterations;
-  n["protocol"]["closing_steps"] = b.closing_steps;
-  n["protocol"]["steps_per_target"] = b.steps_per_target;
-  n["protocol"]["world_shake_axes"] = b.world_shake_axes;
-  n["protocol"]["dr_trials"] = b.domain_randomisation.trials;
-  return n;
-}
-
-int run(const RunOptions& o) {
-  const Scene scene = load_scene(o.hand, o.object, o.assets);
-  pipeline::SearchConfig config;
-  config.method = pipeline::parse_method(o.method);
-  config.budget = o.budget;
-  config.seed = o.seed;
-  config.threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
-  config.batch_size = o.batch;
-  eval::BulletOptions physics;
-  physics.seed = o.seed;
-  physics.domain_randomisation.trials = o.dr_trials;
+int run(const io::RunConfig& rc, const std::string& out) {
+  rc.validate();
+  const Scene scene = load_scene(rc.hand, rc.object, rc.assets);
+  pipeline::SearchConfig config = rc.search;
+  if (config.threads == 0) config.threads = std::max(1u, std::thread::hardware_concurrency());
+  eval::BulletOptions physics = rc.physics;
+  physics.seed = config.seed;
   auto evaluator = std::make_shared<const eval::BulletEvaluator>(scene.hand, scene.object, physics);
   pipeline::GraspSearch search(scene.hand, scene.object, evaluator, config);
+  struct {
+    const std::string& hand;
+    const std::string& object;
+  } o{rc.hand, rc.object};
 
-  const fs::path dir = o.out.empty() ? fs::path("runs") / (o.method + "_seed" + std::to_string(o.seed)) : fs::path(o.out);
+  const fs::path dir = out.empty() ? fs::path("runs") / (config.method.name + "_seed" + std::to_string(config.seed)) : fs::path(out);
   fs::create_directories(dir);
-  const YAML::Node effective = effective_config(o, config, physics);
-  {
-    std::ofstream cfg(dir / "config.yaml");
-    cfg << effective << '\n';
-  }
+  const std::string effective = io::run_config_yaml(rc);
+  std::ofstream(dir / "config.yaml") << effective;
   // The mesh the HDF5 file's /object/file names, relative to the run folder (the mesh root).
   fs::create_directories(dir / "meshes");
   const std::string mesh_name = "meshes/" + (scene.object->name.empty() ? std::string("object") : scene.object->name) + ".obj";
@@ -162,16 +116,12 @@ int run(const RunOptions& o) {
   h5info.object_file = mesh_name;
   h5info.object_friction = physics.lateral_friction;
   h5info.gripper_type = scene.hand->description.name;
-  h5info.seed = o.seed;
-  {
-    YAML::Emitter text;
-    text << effective;
-    h5info.config_text = text.c_str();
-  }
+  h5info.seed = config.seed;
+  h5info.config_text = effective;
   std::vector<pipeline::GraspRecord> dataset;
   // Coverage against a reference set (protocol 11), when one is given.
   std::optional<io::ReferenceSet> reference;
-  if (!o.reference.empty()) reference = io::read_reference(o.reference);
+  if (!rc.reference.empty()) reference = io::read_reference(rc.reference);
   io::ReferenceSet found;
   io::Coverage cvg;
   // Rows are appended and flushed after every generation: an interrupted run keeps every grasp of
@@ -348,21 +298,26 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", kVersion);
 
-  RunOptions ro;
+  // `run`: flags override the --config file, which overrides the paper's defaults.
+  io::RunConfig rc;
+  rc.search.threads = 0;  // all cores unless told otherwise (results do not depend on it)
+  std::string config_file, out_dir, method = rc.search.method.name;
   CLI::App* run_cmd = app.add_subcommand("run", "search grasps for a hand and an object, write the dataset");
-  run_cmd->add_option("--hand", ro.hand, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
-  run_cmd->add_option("--object", ro.object, "builtin:<name>, a name under <assets>/objects, or a URDF / mesh file")
+  run_cmd->add_option("--config", config_file, "run configuration (YAML; a run's config.yaml repeats it)")
+      ->check(CLI::ExistingFile);
+  auto* o_hand = run_cmd->add_option("--hand", rc.hand, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
+  auto* o_object = run_cmd->add_option("--object", rc.object, "builtin:<name>, a name under <assets>/objects, or a URDF / mesh file")
       ->capture_default_str();
-  run_cmd->add_option("--method", ro.method, "a method of the paper (qdgrasp list)")->capture_default_str();
-  run_cmd->add_option("--budget", ro.budget, "valid evaluations")->capture_default_str()->check(CLI::PositiveNumber);
-  run_cmd->add_option("--threads", ro.threads, "evaluation threads (0 = all cores)")->capture_default_str();
-  run_cmd->add_option("--seed", ro.seed, "seed of everything random")->capture_default_str();
-  run_cmd->add_option("--out", ro.out, "run folder (default runs/<method>_seed<seed>)");
-  run_cmd->add_option("--assets", ro.assets, "assets folder (presets, named objects)")->capture_default_str();
-  run_cmd->add_option("--dr-trials", ro.dr_trials, "domain-randomised trials per successful grasp")
+  auto* o_method = run_cmd->add_option("--method", method, "a method of the paper (qdgrasp list)")->capture_default_str();
+  auto* o_budget = run_cmd->add_option("--budget", rc.search.budget, "valid evaluations")->capture_default_str()->check(CLI::PositiveNumber);
+  auto* o_threads = run_cmd->add_option("--threads", rc.search.threads, "evaluation threads (0 = all cores)")->capture_default_str();
+  auto* o_seed = run_cmd->add_option("--seed", rc.search.seed, "seed of everything random")->capture_default_str();
+  run_cmd->add_option("--out", out_dir, "run folder (default runs/<method>_seed<seed>)");
+  auto* o_assets = run_cmd->add_option("--assets", rc.assets, "assets folder (presets, named objects)")->capture_default_str();
+  auto* o_dr = run_cmd->add_option("--dr-trials", rc.physics.domain_randomisation.trials, "domain-randomised trials per successful grasp")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
-  run_cmd->add_option("--batch", ro.batch, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
-  run_cmd->add_option("--reference", ro.reference, "reference set (x,y,z,fitness CSV): coverage per generation")
+  auto* o_batch = run_cmd->add_option("--batch", rc.search.batch_size, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
+  auto* o_reference = run_cmd->add_option("--reference", rc.reference, "reference set (x,y,z,fitness CSV): coverage per generation")
       ->check(CLI::ExistingFile);
 
   std::string cov_run, cov_reference;
@@ -393,7 +348,26 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run_cmd) return run(ro);
+    if (*run_cmd) {
+      if (!config_file.empty()) {
+        io::RunConfig file = io::load_run_config(config_file);
+        // Flags given on the command line win over the file.
+        if (o_hand->count()) file.hand = rc.hand;
+        if (o_object->count()) file.object = rc.object;
+        if (o_method->count()) file.search.method = pipeline::parse_method(method);
+        if (o_budget->count()) file.search.budget = rc.search.budget;
+        if (o_threads->count()) file.search.threads = rc.search.threads;
+        if (o_seed->count()) file.search.seed = rc.search.seed;
+        if (o_assets->count()) file.assets = rc.assets;
+        if (o_dr->count()) file.physics.domain_randomisation.trials = rc.physics.domain_randomisation.trials;
+        if (o_batch->count()) file.search.batch_size = rc.search.batch_size;
+        if (o_reference->count()) file.reference = rc.reference;
+        rc = file;
+      } else {
+        rc.search.method = pipeline::parse_method(method);
+      }
+      return run(rc, out_dir);
+    }
     if (*eval_cmd) return evaluate(eo);
     if (*list_cmd) return list(list_assets);
     if (*cov_cmd) return coverage(cov_run, cov_reference);

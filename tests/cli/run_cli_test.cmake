@@ -62,6 +62,15 @@ foreach(f grasps.h5)
   endif()
 endforeach()
 
+# The saved config.yaml alone repeats the run.
+execute_process(COMMAND ${QDGRASP} run --config ${WORK}/a/config.yaml --threads 2 --out ${WORK}/again
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+file(SHA256 ${WORK}/again/grasps.csv hagain)
+if(NOT rc EQUAL 0 OR NOT hagain STREQUAL ha)
+  message(FATAL_ERROR "run --config <run>/config.yaml did not repeat the run (exit ${rc})")
+endif()
+file(WRITE ${WORK}/bad.yaml "budget: 10\nsigmaa: 0.1\n")
+
 # reference + coverage: a run covers all of a reference made from itself.
 execute_process(COMMAND ${QDGRASP} reference --out ${WORK}/ref.csv ${WORK}/a ${WORK}/b RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -122,5 +131,6 @@ expect_failure("budget" run --budget 0 --out ${WORK}/c)
 expect_failure("no_such_object" run --object no_such_object --assets ${WORK} --out ${WORK}/c)
 expect_failure("pose" evaluate --pose 0 0 0.5)
 expect_failure("frame" evaluate --pose 0 0 0.5 0 0 0 1 --frame world)
+expect_failure("unknown key 'sigmaa'" run --config ${WORK}/bad.yaml --out ${WORK}/c)
 expect_failure("run" coverage --run ${WORK}/does_not_exist --reference ${WORK}/ref.csv)
 message(STATUS "qdgrasp end-to-end: ${dataset} grasps, identical with 1 and 2 threads")

@@ -1,0 +1,268 @@
+// Run configuration files (include/qdgrasp/io/run_config.hpp).
+//
+// One table of keys (visit_fields) drives reading, writing and the unknown-key check, so a new
+// parameter is added in one place.
+#include "qdgrasp/io/run_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+
+#include "qdgrasp/version.hpp"
+
+namespace qdgrasp::io {
+
+using geometry::Vector3;
+
+namespace {
+
+using Path = std::vector<std::string>;
+
+std::string dotted(const Path& path) {
+  std::string out;
+  for (const auto& p : path) out += (out.empty() ? "" : ".") + p;
+  return out;
+}
+
+/// Calls f(path, field) for every scalar field of a configuration.
+template <typename Config, typename F>
+void visit_fields(Config& c, F&& f) {
+  f(Path{"hand"}, c.hand);
+  f(Path{"object"}, c.object);
+  f(Path{"assets"}, c.assets);
+  f(Path{"reference"}, c.reference);
+  f(Path{"method"}, c.search.method.name);
+  f(Path{"budget"}, c.search.budget);
+  f(Path{"seed"}, c.search.seed);
+  f(Path{"threads"}, c.search.threads);
+  f(Path{"batch_size"}, c.search.batch_size);
+  f(Path{"sigma"}, c.search.sigma);
+  f(Path{"per_gene_probability"}, c.search.per_gene_probability);
+  f(Path{"resample_invalid"}, c.search.resample_invalid);
+  f(Path{"cell_size"}, c.search.cell_size);
+  f(Path{"cma", "emitters"}, c.search.cma_emitters);
+  f(Path{"cma", "batch"}, c.search.cma_batch);
+  f(Path{"cma", "sigma0"}, c.search.cma_sigma0);
+  f(Path{"cma", "learning_rate"}, c.search.cma_learning_rate);
+  f(Path{"cma", "threshold_min"}, c.search.cma_threshold_min);
+  auto& p = c.physics;
+  f(Path{"protocol", "time_step"}, p.time_step);
+  f(Path{"protocol", "solver_iterations"}, p.solver_iterations);
+  f(Path{"protocol", "gravity"}, p.gravity);
+  f(Path{"protocol", "lateral_friction"}, p.lateral_friction);
+  f(Path{"protocol", "rolling_friction"}, p.rolling_friction);
+  f(Path{"protocol", "spinning_friction"}, p.spinning_friction);
+  f(Path{"protocol", "closing_steps"}, p.closing_steps);
+  f(Path{"protocol", "steps_per_target"}, p.steps_per_target);
+  f(Path{"protocol", "world_shake_axes"}, p.world_shake_axes);
+  f(Path{"protocol", "hold_max_velocity"}, p.hold_max_velocity);
+  f(Path{"protocol", "finger_position_gain"}, p.finger_position_gain);
+  f(Path{"protocol", "finger_velocity_gain"}, p.finger_velocity_gain);
+  f(Path{"protocol", "max_distance"}, p.max_distance);
+  f(Path{"protocol", "shakes"}, p.shakes);
+  auto& dr = p.domain_randomisation;
+  f(Path{"domain_randomisation", "trials"}, dr.trials);
+  f(Path{"domain_randomisation", "position_sd"}, dr.position_sd);
+  f(Path{"domain_randomisation", "orientation_sd"}, dr.orientation_sd);
+  f(Path{"domain_randomisation", "rolling_friction"}, dr.rolling_friction_min, dr.rolling_friction_max);
+  f(Path{"domain_randomisation", "spinning_friction"}, dr.spinning_friction_min, dr.spinning_friction_max);
+}
+
+// yaml-cpp: `node = other` assigns through to the referenced node; walking a path needs reset().
+YAML::Node child(const YAML::Node& root, const Path& path) {
+  YAML::Node n;
+  n.reset(root);
+  for (const auto& key : path) {
+    if (!n.IsMap() || !n[key]) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node next = n[key];
+    n.reset(next);
+  }
+  return n;
+}
+
+struct Reader {
+  const YAML::Node& root;
+  const std::string& file;
+  std::set<std::string>& known;
+
+  template <typename T>
+  T as(const YAML::Node& n, const Path& path, const char* type) const {
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      throw InvalidArgument(file + ": key '" + dotted(path) + "' must be " + type + ", got '" + YAML::Dump(n) + "'");
+    }
+  }
+  void mark(const Path& path) const {
+    Path prefix;
+    for (const auto& p : path) {
+      prefix.push_back(p);
+      known.insert(dotted(prefix));
+    }
+  }
+  template <typename T>
+  void scalar(const Path& path, T& value, const char* type) const {
+    mark(path);
+    const YAML::Node n = child(root, path);
+    if (!n) return;
+    QDGRASP_THROW_UNLESS(n.IsScalar(), file, ": key '", dotted(path), "' must be ", type);
+    if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
+      const auto v = as<long long>(n, path, type);
+      QDGRASP_THROW_UNLESS(v >= 0, file, ": key '", dotted(path), "' must be >= 0, got ", v);
+      value = T(v);
+    } else {
+      value = as<T>(n, path, type);
+    }
+  }
+  void operator()(const Path& path, std::string& v) const { scalar(path, v, "a string"); }
+  void operator()(const Path& path, double& v) const { scalar(path, v, "a number"); }
+  void operator()(const Path& path, int& v) const { scalar(path, v, "an integer"); }
+  void operator()(const Path& path, bool& v) const { scalar(path, v, "true or false"); }
+  void operator()(const Path& path, unsigned& v) const { scalar(path, v, "a non-negative integer"); }
+  void operator()(const Path& path, std::size_t& v) const { scalar(path, v, "a non-negative integer"); }
+  static_assert(std::is_same_v<std::uint64_t, std::size_t>, "seed (uint64) is read as a size_t");
+  void operator()(const Path& path, Vector3& v) const {
+    mark(path);
+    const YAML::Node n = child(root, path);
+    if (!n) return;
+    QDGRASP_THROW_UNLESS(n.IsSequence() && n.size() == 3, file, ": key '", dotted(path), "' must be [x, y, z]");
+    for (std::size_t i = 0; i < 3; ++i) v[Eigen::Index(i)] = as<double>(n[i], path, "a number");
+  }
+  void operator()(const Path& path, double& low, double& high) const {
+    mark(path);
+    const YAML::Node n = child(root, path);
+    if (!n) return;
+    QDGRASP_THROW_UNLESS(n.IsSequence() && n.size() == 2, file, ": key '", dotted(path), "' must be [low, high]");
+    low = as<double>(n[0], path, "a number");
+    high = as<double>(n[1], path, "a number");
+  }
+  void operator()(const Path& path, std::vector<eval::ShakeSpec>& shakes) const {
+    mark(path);
+    const YAML::Node n = child(root, path);
+    if (!n) return;
+    QDGRASP_THROW_UNLESS(n.IsSequence(), file, ": key '", dotted(path), "' must be a list of shakes");
+    shakes.clear();
+    const std::set<std::string> fields = {"name", "mount_joint", "amplitude", "position_gain", "velocity_gain",
+                                          "max_velocity", "force"};
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const Path at = {path[0], path[1] + "[" + std::to_string(i) + "]"};
+      QDGRASP_THROW_UNLESS(n[i].IsMap(), file, ": key '", dotted(at), "' must be a map");
+      for (const auto& kv : n[i]) {
+        const auto key = kv.first.as<std::string>();
+        QDGRASP_THROW_UNLESS(fields.count(key) != 0, file, ": unknown key '", dotted(at), ".", key, "'");
+      }
+      eval::ShakeSpec s;
+      if (n[i]["name"]) s.name = as<std::string>(n[i]["name"], at, "a string");
+      if (n[i]["mount_joint"]) s.mount_joint = as<int>(n[i]["mount_joint"], at, "an integer");
+      if (n[i]["amplitude"]) s.amplitude = as<double>(n[i]["amplitude"], at, "a number");
+      if (n[i]["position_gain"]) s.position_gain = as<double>(n[i]["position_gain"], at, "a number");
+      if (n[i]["velocity_gain"]) s.velocity_gain = as<double>(n[i]["velocity_gain"], at, "a number");
+      if (n[i]["max_velocity"]) s.max_velocity = as<double>(n[i]["max_velocity"], at, "a number");
+      if (n[i]["force"]) s.force = as<double>(n[i]["force"], at, "a number");
+      shakes.push_back(s);
+    }
+  }
+};
+
+struct Writer {
+  YAML::Node& root;
+  YAML::Node at(const Path& path) const {
+    YAML::Node n;
+    n.reset(root);
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      YAML::Node next = n[path[i]];
+      n.reset(next);
+    }
+    return n;
+  }
+  template <typename T>
+  void operator()(const Path& path, const T& v) const {
+    YAML::Node parent = at(path);
+    parent[path.back()] = v;
+  }
+  void operator()(const Path& path, const Vector3& v) const {
+    YAML::Node parent = at(path);
+    YAML::Node seq(YAML::NodeType::Sequence);
+    for (int i = 0; i < 3; ++i) seq.push_back(v[i]);
+    seq.SetStyle(YAML::EmitterStyle::Flow);
+    parent[path.back()] = seq;
+  }
+  void operator()(const Path& path, const double& low, const double& high) const {
+    YAML::Node parent = at(path);
+    YAML::Node seq(YAML::NodeType::Sequence);
+    seq.push_back(low);
+    seq.push_back(high);
+    seq.SetStyle(YAML::EmitterStyle::Flow);
+    parent[path.back()] = seq;
+  }
+  void operator()(const Path& path, const std::vector<eval::ShakeSpec>& shakes) const {
+    YAML::Node parent = at(path);
+    YAML::Node seq(YAML::NodeType::Sequence);
+    for (const auto& s : shakes) {
+      YAML::Node m;
+      m["name"] = s.name;
+      m["mount_joint"] = s.mount_joint;
+      m["amplitude"] = s.amplitude;
+      m["position_gain"] = s.position_gain;
+      m["velocity_gain"] = s.velocity_gain;
+      m["max_velocity"] = s.max_velocity;
+      m["force"] = s.force;
+      m.SetStyle(YAML::EmitterStyle::Flow);
+      seq.push_back(m);
+    }
+    parent[path.back()] = seq;
+  }
+};
+
+void check_unknown(const YAML::Node& node, const std::string& prefix, const std::set<std::string>& known,
+                   const std::string& file) {
+  if (!node.IsMap()) return;
+  for (const auto& kv : node) {
+    const std::string key = prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>();
+    QDGRASP_THROW_UNLESS(known.count(key) != 0, file, ": unknown key '", key, "'");
+    if (kv.second.IsMap()) check_unknown(kv.second, key, known, file);
+  }
+}
+
+}  // namespace
+
+void RunConfig::validate() const {
+  search.validate();
+  physics.validate();
+  QDGRASP_THROW_UNLESS(!hand.empty(), "hand: must not be empty");
+  QDGRASP_THROW_UNLESS(!object.empty(), "object: must not be empty");
+}
+
+RunConfig load_run_config(const std::filesystem::path& file, RunConfig base) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw InvalidArgument(file.string() + ": " + e.what());
+  }
+  QDGRASP_THROW_UNLESS(root.IsMap() || root.IsNull(), file.string(), ": a run configuration is a map of keys");
+  std::set<std::string> known = {"qdgrasp_version"};
+  const std::string name = file.string();
+  visit_fields(base, Reader{root, name, known});
+  check_unknown(root, "", known, name);
+  try {
+    base.search.method = pipeline::parse_method(base.search.method.name);
+    base.validate();
+  } catch (const Error& e) {
+    throw InvalidArgument(name + ": " + e.what());
+  }
+  return base;
+}
+
+std::string run_config_yaml(const RunConfig& config) {
+  YAML::Node root;
+  root["qdgrasp_version"] = std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor) + "." +
+                            std::to_string(kVersionPatch);
+  RunConfig copy = config;
+  visit_fields(copy, Writer{root});
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace qdgrasp::io

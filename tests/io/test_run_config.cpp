@@ -1,0 +1,66 @@
+// Run configuration files: defaults, round trip, overrides, and errors naming the key.
+#include <catch2/catch.hpp>
+
+#include "../geometry/test_support.hpp"
+#include "qdgrasp/io/run_config.hpp"
+
+using namespace qdgrasp;
+
+TEST_CASE("A run configuration round-trips through YAML with every key", "[io][config]") {
+  test::ScratchDir dir("config");
+  io::RunConfig c;
+  c.hand = "allegro";
+  c.search.method = pipeline::parse_method("approach_cma_mae");
+  c.search.budget = 1234;
+  c.search.seed = 77;
+  c.search.sigma = 0.25;
+  c.physics.world_shake_axes = true;
+  c.physics.gravity = Eigen::Vector3d(0, 0, -9.81);
+  c.physics.shakes.resize(1);
+  c.physics.domain_randomisation.trials = 100;
+  c.physics.domain_randomisation.rolling_friction_max = 0.05;
+  const auto file = dir.write("run.yaml", io::run_config_yaml(c));
+  const io::RunConfig back = io::load_run_config(file);
+  CHECK(back.hand == "allegro");
+  CHECK(back.search.method.name == "approach_cma_mae");
+  CHECK(back.search.method.algorithm == pipeline::Algorithm::CmaMae);
+  CHECK(back.search.budget == 1234);
+  CHECK(back.search.seed == 77);
+  CHECK(back.search.sigma == 0.25);
+  CHECK(back.physics.world_shake_axes);
+  CHECK(back.physics.gravity.z() == -9.81);
+  REQUIRE(back.physics.shakes.size() == 1);
+  CHECK(back.physics.shakes[0].name == "translation");
+  CHECK(back.physics.domain_randomisation.trials == 100);
+  CHECK(back.physics.domain_randomisation.rolling_friction_max == 0.05);
+  CHECK(io::run_config_yaml(back) == io::run_config_yaml(c));
+}
+
+TEST_CASE("A partial file keeps the paper's defaults for the rest", "[io][config]") {
+  test::ScratchDir dir("config_partial");
+  const io::RunConfig c = io::load_run_config(dir.write("run.yaml", "method: me_scs\nbudget: 500\n"));
+  CHECK(c.search.method.prior == pipeline::PriorKind::Raw);
+  CHECK(c.search.budget == 500);
+  CHECK(c.search.batch_size == 500);
+  CHECK(c.search.cma_learning_rate == 0.01);
+  CHECK(c.physics.steps_per_target == 68);
+}
+
+TEST_CASE("Bad configuration files are errors naming the file and the key", "[io][config]") {
+  test::ScratchDir dir("config_bad");
+  const auto fails = [&](const std::string& text, const std::string& what) {
+    const auto file = dir.write("bad.yaml", text);
+    CHECK_THROWS_WITH(io::load_run_config(file), Catch::Contains("bad.yaml") && Catch::Contains(what));
+  };
+  fails("sigmaa: 0.1\n", "unknown key 'sigmaa'");
+  fails("cma:\n  foo: 2\n", "unknown key 'cma.foo'");
+  fails("protocol:\n  closing_steps: abc\n", "protocol.closing_steps");
+  fails("budget: -5\n", "budget");
+  fails("sigma: -1\n", "sigma");
+  fails("method: nope\n", "unknown method 'nope'");
+  fails("protocol:\n  gravity: [0, 1]\n", "protocol.gravity");
+  fails("protocol:\n  shakes:\n    - {name: x, mount_joint: 9}\n", "mount_joint");
+  fails("protocol:\n  shakes:\n    - {name: x, amplitud: 0.1}\n", "amplitud");
+  fails("[1, 2]\n", "map");
+  fails("budget: [\n", "bad.yaml");
+}
