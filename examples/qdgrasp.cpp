@@ -20,6 +20,7 @@
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/io/acronym.hpp"
 #include "qdgrasp/io/coverage.hpp"
+#include "qdgrasp/io/plots.hpp"
 #include "qdgrasp/io/run_config.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 #include "qdgrasp/pipeline/resolve.hpp"
@@ -124,6 +125,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
   if (!rc.reference.empty()) reference = io::read_reference(rc.reference);
   io::ReferenceSet found;
   io::Coverage cvg;
+  std::vector<io::CurvePoint> curve;
   // Rows are appended and flushed after every generation: an interrupted run keeps every grasp of
   // the completed generations in files that parse.
   std::ofstream grasps(dir / "grasps.csv");
@@ -150,9 +152,11 @@ int run(const io::RunConfig& rc, const std::string& out) {
     stats << s.generation << ',' << s.evaluations << ',' << s.evaluations_all << ',' << s.wall_seconds << ','
           << s.archive_size << ',' << s.dataset_size << ',' << s.successes << ',' << s.robust << ',' << s.success_cells
           << ',' << s.qd_score << ',';
+    curve.push_back({s.evaluations, s.successes, s.success_cells, std::nullopt});
     if (reference) {
       cvg = io::coverage(found, *reference, int(physics.shakes.size()));
       stats << cvg.cvg() << ',' << cvg.robust_cvg();
+      curve.back().coverage = cvg.cvg();
     } else {
       stats << ',';
     }
@@ -168,6 +172,10 @@ int run(const io::RunConfig& rc, const std::string& out) {
   };
   const pipeline::IterationStats last = search.run(observer);
   if (tty) std::fputc('\n', stderr);
+  const std::string title = config.method.name + ", " + scene.hand->description.name + " / " + scene.object->name;
+  if (const std::string why = io::write_plots(dir, curve, dataset, *scene.object, title); !why.empty()) {
+    std::fprintf(stderr, "qdgrasp: %s\n", why.c_str());
+  }
 
   nlohmann::json summary = {
       {"method", config.method.name},
@@ -190,7 +198,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"grid", {{"lower", {search.grid().lower.x(), search.grid().lower.y(), search.grid().lower.z()}},
                 {"upper", {search.grid().upper.x(), search.grid().upper.y(), search.grid().upper.z()}},
                 {"bins", search.grid().bins}}},
-      {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", mesh_name}}};
+      {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", mesh_name, "coverage.png",
+                 "coverage.svg", "heatmap.png", "nu_hist.png"}}};
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
   std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations in %.1f s; dataset in %s\n", last.successes,
               last.robust, last.evaluations, last.wall_seconds, fs::absolute(dir).string().c_str());
