@@ -21,6 +21,8 @@
 #include "qdgrasp/io/acronym.hpp"
 #include "qdgrasp/io/coverage.hpp"
 #include "qdgrasp/io/plots.hpp"
+#include "qdgrasp/io/scene.hpp"
+#include "qdgrasp/io/export.hpp"
 #include "qdgrasp/io/run_config.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 #include "qdgrasp/pipeline/resolve.hpp"
@@ -176,6 +178,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
   if (const std::string why = io::write_plots(dir, curve, dataset, *scene.object, title); !why.empty()) {
     std::fprintf(stderr, "qdgrasp: %s\n", why.c_str());
   }
+  io::write_scene(dir / "scene.glb", dataset, *scene.hand, *scene.object);
 
   nlohmann::json summary = {
       {"method", config.method.name},
@@ -199,7 +202,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
                 {"upper", {search.grid().upper.x(), search.grid().upper.y(), search.grid().upper.z()}},
                 {"bins", search.grid().bins}}},
       {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", mesh_name, "coverage.png",
-                 "coverage.svg", "heatmap.png", "nu_hist.png"}}};
+                 "coverage.svg", "heatmap.png", "nu_hist.png", "scene.glb"}}};
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
   std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations in %.1f s; dataset in %s\n", last.successes,
               last.robust, last.evaluations, last.wall_seconds, fs::absolute(dir).string().c_str());
@@ -282,6 +285,28 @@ int reference(const std::string& out_csv, const std::vector<std::string>& runs) 
   return 0;
 }
 
+int export_run(const std::string& run_dir, const std::string& format, std::string out) {
+  const io::RunConfig rc = io::load_run_config(fs::path(run_dir) / "config.yaml");
+  const gripper::Gripper hand = pipeline::resolve_gripper(rc.hand, rc.assets);
+  const fs::path dir(run_dir);
+  if (format == "acronym" || format == "csv") {
+    const fs::path from = dir / (format == "acronym" ? "grasps.h5" : "grasps.csv");
+    if (out.empty()) out = from.filename().string();
+    if (fs::absolute(from) != fs::absolute(out)) fs::copy_file(from, out, fs::copy_options::overwrite_existing);
+  } else {
+    const auto grasps = io::read_run_grasps(dir, hand);
+    if (format == "isaac_grasp") {
+      if (out.empty()) out = (dir / "grasps.isaac_grasp.yaml").string();
+      io::write_isaac_grasp(out, grasps, hand, rc.object);
+    } else {
+      if (out.empty()) out = (dir / "grasps.graspnet.npy").string();
+      io::write_graspnet_npy(out, grasps, hand);
+    }
+  }
+  std::printf("%s\n", out.c_str());
+  return 0;
+}
+
 int list(const std::string& assets) {
   std::printf("hands: builtin:parallel");
   for (const auto& entry : fs::directory_iterator(gripper::preset_directory())) {
@@ -355,6 +380,13 @@ int main(int argc, char** argv) {
   CLI::App* list_cmd = app.add_subcommand("list", "hands, objects and methods");
   list_cmd->add_option("--assets", list_assets, "assets folder")->capture_default_str();
 
+  std::string export_dir, export_format, export_out;
+  CLI::App* export_cmd = app.add_subcommand("export", "a run's grasps in another format");
+  export_cmd->add_option("--run", export_dir, "run folder")->required()->check(CLI::ExistingDirectory);
+  export_cmd->add_option("--format", export_format, "acronym | csv | isaac_grasp | graspnet")
+      ->required()->check(CLI::IsMember({"acronym", "csv", "isaac_grasp", "graspnet"}));
+  export_cmd->add_option("--out", export_out, "output file (default: in the run folder)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd) {
@@ -381,6 +413,7 @@ int main(int argc, char** argv) {
     if (*list_cmd) return list(list_assets);
     if (*cov_cmd) return coverage(cov_run, cov_reference);
     if (*ref_cmd) return reference(ref_out, ref_runs);
+    if (*export_cmd) return export_run(export_dir, export_format, export_out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qdgrasp: %s\n", e.what());
     return 2;

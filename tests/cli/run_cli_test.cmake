@@ -69,6 +69,31 @@ foreach(f ${pictures})
   endif()
 endforeach()
 
+# scene.glb is binary glTF; every export format writes its file.
+file(READ ${WORK}/a/scene.glb magic LIMIT 4 HEX)
+if(NOT magic STREQUAL "676c5446")
+  message(FATAL_ERROR "scene.glb does not start with glTF's magic (got ${magic})")
+endif()
+foreach(format acronym csv isaac_grasp graspnet)
+  execute_process(COMMAND ${QDGRASP} export --run ${WORK}/a --format ${format} --out ${WORK}/export_${format}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT EXISTS ${WORK}/export_${format})
+    message(FATAL_ERROR "qdgrasp export --format ${format} failed:\n${out}${err}")
+  endif()
+endforeach()
+file(STRINGS ${WORK}/export_isaac_grasp isaac REGEX "^  grasp_")
+list(LENGTH isaac n_isaac)
+if(NOT n_isaac EQUAL dataset)
+  message(FATAL_ERROR "isaac_grasp export has ${n_isaac} grasps, the run ${dataset}")
+endif()
+if(PYTHON)
+  execute_process(COMMAND ${PYTHON} -c "import numpy as np; a = np.load('${WORK}/export_graspnet'); assert a.shape == (${dataset}, 17), a.shape; R = a[:, 4:13].reshape(-1, 3, 3); assert np.allclose(R @ R.transpose(0, 2, 1), np.eye(3))"
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "graspnet export does not load as (N, 17) with rotations:\n${err}")
+  endif()
+endif()
+
 # The saved config.yaml alone repeats the run.
 execute_process(COMMAND ${QDGRASP} run --config ${WORK}/a/config.yaml --threads 2 --out ${WORK}/again
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
@@ -139,5 +164,6 @@ expect_failure("no_such_object" run --object no_such_object --assets ${WORK} --o
 expect_failure("pose" evaluate --pose 0 0 0.5)
 expect_failure("frame" evaluate --pose 0 0 0.5 0 0 0 1 --frame world)
 expect_failure("unknown key 'sigmaa'" run --config ${WORK}/bad.yaml --out ${WORK}/c)
+expect_failure("format" export --run ${WORK}/a --format pdf)
 expect_failure("run" coverage --run ${WORK}/does_not_exist --reference ${WORK}/ref.csv)
 message(STATUS "qdgrasp end-to-end: ${dataset} grasps, identical with 1 and 2 threads")
