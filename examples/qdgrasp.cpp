@@ -135,7 +135,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
   grasps.precision(9);
   write_csv_header(grasps, *scene.hand, Eigen::Index(search.prior().genome_size(*scene.hand)));
   stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
-           "qd_score,coverage,robust_coverage\n";
+           "qd_score,outcome_cells,coverage,robust_coverage\n";
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -153,7 +153,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
     }
     stats << s.generation << ',' << s.evaluations << ',' << s.evaluations_all << ',' << s.wall_seconds << ','
           << s.archive_size << ',' << s.dataset_size << ',' << s.successes << ',' << s.robust << ',' << s.success_cells
-          << ',' << s.qd_score << ',';
+          << ',' << s.qd_score << ',' << s.outcome_cells << ',';
     curve.push_back({s.evaluations, s.successes, s.success_cells, std::nullopt});
     if (reference) {
       cvg = io::coverage(found, *reference, int(physics.shakes.size()));
@@ -195,6 +195,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"successes", last.successes},
       {"robust", last.robust},
       {"success_cells", last.success_cells},
+      {"outcome_cells", last.outcome_cells},
       {"qd_score", last.qd_score},
       {"coverage", reference ? nlohmann::json(cvg.cvg()) : nlohmann::json(nullptr)},
       {"robust_coverage", reference ? nlohmann::json(cvg.robust_cvg()) : nlohmann::json(nullptr)},

@@ -189,6 +189,7 @@ struct GraspSearch::Impl {
     }
     stats.dataset_size += reached.size();
     stats.success_cells = 0;
+    stats.outcome_cells = outcome.size();
     stats.qd_score = 0.0;
     for (std::size_t s = 0; s < outcome.size(); ++s) {
       if (outcome.payload(s).success) ++stats.success_cells;

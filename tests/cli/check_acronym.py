@@ -34,4 +34,13 @@ for j, name in enumerate(names):
     assert np.allclose(C[:, j], [float(r["q_" + name]) for r in rows], atol=1e-7)
 for key in ("format", "generator", "units", "gripper_frame", "config", "seed"):
     assert key in f.attrs, key
+if len(sys.argv) > 2:
+    # Same seed, another run: identical content, dataset by dataset.
+    g = h5py.File(sys.argv[2] + "/grasps.h5", "r")
+    names = []
+    f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    for name in names:
+        a, b = f[name][()], g[name][()]
+        assert np.array_equal(np.asarray(a), np.asarray(b), equal_nan=np.asarray(a).dtype.kind == "f"), name
+    print("grasps.h5 of the second run: identical content (%d datasets)" % len(names))
 print("grasps.h5: %d grasps, %d positive, mesh %s: ACRONYM statements OK" % (len(rows), ok.sum(), mesh_file))

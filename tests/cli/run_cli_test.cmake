@@ -48,7 +48,7 @@ if(NOT ha STREQUAL hb)
 endif()
 
 if(PYTHON)
-  execute_process(COMMAND ${PYTHON} ${CHECK_H5} ${WORK}/a RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  execute_process(COMMAND ${PYTHON} ${CHECK_H5} ${WORK}/a ${WORK}/b RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "grasps.h5 check failed:\n${out}\n${err}")
   endif()
@@ -92,6 +92,19 @@ if(PYTHON)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "graspnet export does not load as (N, 17) with rotations:\n${err}")
   endif()
+endif()
+
+# evaluate: the centred top grasp of the box (fingers down: quaternion x = 1) survives both shakes.
+execute_process(COMMAND ${QDGRASP} evaluate --object builtin:box --frame com --pose 0 0 0.13 1 0 0 0 --json
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(JSON status GET "${out}" status)
+string(JSON fitness GET "${out}" fitness)
+if(NOT rc EQUAL 0 OR NOT status STREQUAL "grasped" OR NOT fitness EQUAL 2)
+  message(FATAL_ERROR "qdgrasp evaluate: exit ${rc}, ${out}${err}")
+endif()
+execute_process(COMMAND ${QDGRASP} list RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "contact_me_scs" OR NOT out MATCHES "builtin:mug")
+  message(FATAL_ERROR "qdgrasp list: ${out}")
 endif()
 
 # The saved config.yaml alone repeats the run.

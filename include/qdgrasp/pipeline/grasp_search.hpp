@@ -86,6 +86,7 @@ struct IterationStats {
   std::size_t dataset_size = 0;     // grasps that reached the object
   std::size_t successes = 0;        // successful grasps found (cumulative)
   std::size_t robust = 0;           // fitness == number of shakes
+  std::size_t outcome_cells = 0;    // filled cells of the outcome grid (every valid grasp)
   std::size_t success_cells = 0;    // cells of the outcome grid holding a success
   double qd_score = 0.0;            // sum of fitness over the outcome grid's cells (protocol 11)
 };
