@@ -102,11 +102,6 @@ int run(const io::RunConfig& rc, const std::string& out) {
   physics.seed = config.seed;
   auto evaluator = std::make_shared<const eval::BulletEvaluator>(scene.hand, scene.object, physics);
   pipeline::GraspSearch search(scene.hand, scene.object, evaluator, config);
-  struct {
-    const std::string& hand;
-    const std::string& object;
-  } o{rc.hand, rc.object};
-
   const fs::path dir = out.empty() ? fs::path("runs") / (config.method.name + "_seed" + std::to_string(config.seed)) : fs::path(out);
   fs::create_directories(dir);
   const std::string effective = io::run_config_yaml(rc);
@@ -166,10 +161,11 @@ int run(const io::RunConfig& rc, const std::string& out) {
     stats.flush();
     const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
     const double eta = rate > 0 ? double(config.budget > s.evaluations ? config.budget - s.evaluations : 0) / rate : 0.0;
+    const std::string cov = reference ? ", cvg " + std::to_string(cvg.cvg()) : std::string();
     std::fprintf(stderr, "%sgeneration %zu: %zu / %zu valid evaluations (%zu in all), %.0f evals/s, %zu successes "
-                 "(%zu robust) in %zu cells, ETA %.0f s%s",
+                 "(%zu robust) in %zu cells%s, ETA %.0f s%s",
                  tty ? "\r" : "", s.generation, s.evaluations, config.budget, s.evaluations_all, rate, s.successes,
-                 s.robust, s.success_cells, eta, tty ? "   " : "\n");
+                 s.robust, s.success_cells, cov.c_str(), eta, tty ? "   " : "\n");
     return !g_stop.load();
   };
   const pipeline::IterationStats last = search.run(observer);
@@ -182,8 +178,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
 
   nlohmann::json summary = {
       {"method", config.method.name},
-      {"hand", o.hand},
-      {"object", o.object},
+      {"hand", rc.hand},
+      {"object", rc.object},
       {"seed", config.seed},
       {"budget", config.budget},
       {"interrupted", g_stop.load()},
