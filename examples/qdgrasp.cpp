@@ -57,7 +57,7 @@ void write_pose(std::ostream& out, const geometry::ObjectModel& object, const ge
 }
 
 void write_csv_header(std::ostream& out, const gripper::Gripper& hand, Eigen::Index genes) {
-  out << "id,generation,status,success,touched,fitness,dr_score,dr_trials,com_x,com_y,com_z,x,y,z,qx,qy,qz,qw,synergy";
+  out << "id,generation,status,success,touched,fitness,dr_score,dr_trials,com_x,com_y,com_z,x,y,z,qx,qy,qz,qw,synergy,nu";
   for (const auto& j : hand.hand.joints) {
     if (j.movable()) out << ",q_" << j.name;
   }
@@ -71,7 +71,9 @@ void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geom
       << int(e.touched) << ',' << e.fitness << ',' << e.dr_score << ',' << e.dr_trials << ',' << e.descriptor.x()
       << ',' << e.descriptor.y() << ',' << e.descriptor.z() << ',';
   write_pose(out, object, e.base_pose);
-  out << ',' << e.synergy;
+  // nu: the prior's approach angle to the surface normal (empty for priors without one).
+  out << ',' << e.synergy << ',';
+  if (std::isfinite(r.grasp.nu)) out << r.grasp.nu;
   for (Eigen::Index i = 0; i < e.joints_after.size(); ++i) out << ',' << e.joints_after[i];
   for (Eigen::Index g = 0; g < r.genome.size(); ++g) out << ',' << r.genome[g];
   out << '\n';

@@ -1,0 +1,257 @@
+#!/usr/bin/env python3
+"""The paper's experiments as one benchmark driver (issue 7), calling the `qdgrasp` program.
+
+For every (hand, object) it
+  1. builds a reference set S_G the way the paper did (long runs of me_scs and approach_me_scs,
+     merged with `qdgrasp reference`), or reuses one given with --reference-dir;
+  2. runs every method for several seeds with `--reference`, so each run's stats.csv holds
+     cvg(G) after every generation;
+  3. writes the curves of cvg(G) against valid evaluations (mean and spread over seeds; the
+     paper's Fig. 4 per hand, Fig. 5 the prior comparison), the nu histogram of successful
+     contact_me_scs and contact_cma_mae grasps (Fig. 6) and the per-method heat maps (Fig. 7);
+  4. writes results.md: final coverages, wall times, evaluations per second, the machine, and
+     the paper's four findings checked against the numbers.
+
+Presets: --quick (Panda and Allegro, two objects, 3 seeds, a reduced budget; about 20 minutes
+on 2 cores) and --paper (4 hands, the paper's objects that are available, 5 seeds, 100k
+evaluations). Python 3 standard library and gnuplot only.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+
+METHODS = ["contact_rand", "approach_rand", "antipodal_rand", "me_rand", "me_scs", "contact_me_scs",
+           "approach_me_scs", "antipodal_me_scs", "contact_cma_mae", "approach_cma_mae", "cma_mae"]
+RANDOM_SCHEMES = ["contact_rand", "approach_rand", "antipodal_rand"]
+TWO_FINGER = {"panda_2f", "robotiq_2f", "builtin:parallel"}  # antipodal needs a parallel gripper
+
+PRESETS = {
+    # Budgets are valid evaluations; batch is the population / offspring size.
+    "quick": {"hands": ["panda_2f", "allegro"], "objects": ["banana", "bowl"], "seeds": 3,
+              "budget": {"panda_2f": 1500, "allegro": 600}, "batch": 100, "reference_budget": 3},
+    "paper": {"hands": ["panda_2f", "bh280", "allegro", "shadow"],
+              "objects": ["banana", "bowl", "cracker_box", "rubiks_cube", "tennis_ball", "chips_can"],
+              "seeds": 5, "budget": 100000, "batch": 500, "reference_budget": 10},
+}
+
+
+def run(cmd, log):
+    with open(log, "w") as out:
+        return subprocess.call(cmd, stdout=out, stderr=subprocess.STDOUT)
+
+
+def read_stats(run_dir):
+    with open(os.path.join(run_dir, "stats.csv")) as f:
+        return [(int(r["evaluations"]), float(r["coverage"]) if r["coverage"] else 0.0) for r in csv.DictReader(f)]
+
+
+def coverage_at(points, x):
+    """Coverage after the last generation with at most x valid evaluations (step curve)."""
+    best = 0.0
+    for evaluations, cvg in points:
+        if evaluations <= x:
+            best = cvg
+    return best
+
+
+def gnuplot(script, path):
+    with open(path, "w") as f:
+        f.write(script)
+    if shutil.which("gnuplot"):
+        subprocess.call(["gnuplot", path])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    group = ap.add_mutually_exclusive_group()
+    group.add_argument("--quick", action="store_true", help="the 20-minute preset (default)")
+    group.add_argument("--paper", action="store_true", help="the paper's budgets")
+    ap.add_argument("--qdgrasp", default="build/release/examples/qdgrasp", help="the qdgrasp program")
+    ap.add_argument("--assets", default="../shared/assets")
+    ap.add_argument("--out", default="build/paper", help="runs, curves and results.md go here")
+    ap.add_argument("--reference-dir", help="reuse <dir>/<hand>/<object>/reference.csv")
+    ap.add_argument("--hands", nargs="+")
+    ap.add_argument("--objects", nargs="+")
+    ap.add_argument("--methods", nargs="+", default=METHODS)
+    ap.add_argument("--seeds", type=int)
+    ap.add_argument("--budget", type=int, help="valid evaluations per run (overrides the preset)")
+    ap.add_argument("--batch", type=int)
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--results", help="also copy results.md here (e.g. docs/results.md)")
+    args = ap.parse_args()
+    preset = dict(PRESETS["paper" if args.paper else "quick"])
+    hands = args.hands or preset["hands"]
+    objects = [o for o in (args.objects or preset["objects"])
+               if o.startswith("builtin:") or os.path.isdir(os.path.join(args.assets, "objects", o))]
+    seeds = args.seeds or preset["seeds"]
+    batch = args.batch or preset["batch"]
+
+    def budget_of(hand):
+        if args.budget:
+            return args.budget
+        b = preset["budget"]
+        return b[hand] if isinstance(b, dict) else b
+
+    os.makedirs(args.out, exist_ok=True)
+    started = time.time()
+    table = []   # rows of the results table
+    curves = {}  # (hand, object, method) -> [(x, mean, sd)]
+    nus = {"contact_me_scs": [], "contact_cma_mae": []}
+    for hand in hands:
+        for obj in objects:
+            base = os.path.join(args.out, hand.replace(":", "_"), obj.replace(":", "_"))
+            os.makedirs(base, exist_ok=True)
+            common = [args.qdgrasp, "run", "--hand", hand, "--object", obj, "--assets", args.assets,
+                      "--batch", str(batch), "--threads", str(args.threads)]
+            # 1. The reference set S_G.
+            reference = os.path.join(base, "reference.csv")
+            if args.reference_dir:
+                shutil.copy(os.path.join(args.reference_dir, hand.replace(":", "_"), obj.replace(":", "_"),
+                                         "reference.csv"), reference)
+            else:
+                ref_runs = []
+                for k, method in enumerate(["me_scs", "approach_me_scs"]):
+                    out = os.path.join(base, "reference_runs", method)
+                    os.makedirs(os.path.dirname(out), exist_ok=True)
+                    code = run(common + ["--method", method, "--seed", str(1000 + k), "--out", out,
+                                         "--budget", str(preset["reference_budget"] * budget_of(hand))], out + ".log")
+                    if code != 0:
+                        sys.exit("reference run failed: see %s.log" % out)
+                    ref_runs.append(out)
+                subprocess.check_call([args.qdgrasp, "reference", "--out", reference] + ref_runs,
+                                      stdout=subprocess.DEVNULL)
+            # 2. Every method, every seed.
+            methods = [m for m in args.methods if "antipodal" not in m or hand in TWO_FINGER]
+            for method in methods:
+                finals, walls, rates, points = [], [], [], []
+                for seed in range(seeds):
+                    out = os.path.join(base, method, "seed%d" % seed)
+                    os.makedirs(os.path.dirname(out), exist_ok=True)
+                    code = run(common + ["--method", method, "--seed", str(seed), "--out", out,
+                                         "--budget", str(budget_of(hand)), "--reference", reference], out + ".log")
+                    if code != 0:
+                        sys.exit("run failed: see %s.log" % out)
+                    with open(os.path.join(out, "summary.json")) as f:
+                        summary = json.load(f)
+                    finals.append(summary["coverage"] or 0.0)
+                    walls.append(summary["wall_seconds"])
+                    rates.append(summary["evaluations_all"] / max(summary["wall_seconds"], 1e-9))
+                    points.append(read_stats(out))
+                    if method in nus:
+                        with open(os.path.join(out, "grasps.csv")) as f:
+                            nus[method] += [float(r["nu"]) for r in csv.DictReader(f) if r["success"] == "1" and r["nu"]]
+                grid = sorted({e for p in points for e, _ in p})
+                curve = []
+                for x in grid:
+                    values = [coverage_at(p, x) for p in points]
+                    curve.append((x, statistics.mean(values), statistics.pstdev(values)))
+                curves[(hand, obj, method)] = curve
+                table.append({"hand": hand, "object": obj, "method": method, "cvg_mean": statistics.mean(finals),
+                              "cvg_sd": statistics.pstdev(finals), "wall": statistics.mean(walls),
+                              "evals_per_s": statistics.mean(rates), "seeds": seeds, "budget": budget_of(hand)})
+                heat = os.path.join(base, method, "seed0", "heatmap.png")
+                if os.path.isfile(heat):
+                    shutil.copy(heat, os.path.join(base, "fig7_heatmap_%s.png" % method))
+                print("%-10s %-12s %-18s cvg %.3f +- %.3f  (%.0f s per run)" %
+                      (hand, obj, method, table[-1]["cvg_mean"], table[-1]["cvg_sd"], table[-1]["wall"]), flush=True)
+
+    # 3. Figures.
+    figures = os.path.join(args.out, "figures")
+    os.makedirs(figures, exist_ok=True)
+    for hand in hands:
+        for obj in objects:
+            keys = [k for k in curves if k[0] == hand and k[1] == obj]
+            if not keys:
+                continue
+            name = "%s_%s" % (hand.replace(":", "_"), obj.replace(":", "_"))
+            plots = []
+            for k in keys:
+                dat = os.path.join(figures, "%s_%s.dat" % (name, k[2]))
+                with open(dat, "w") as f:
+                    for x, m, sd in curves[k]:
+                        f.write("%d %.6f %.6f\n" % (x, m, sd))
+                plots.append("'%s' using 1:2:3 with yerrorlines title '%s'" % (dat, k[2]))
+            for fig, subset in (("fig4", None), ("fig5", ("me_scs", "contact_me_scs", "approach_me_scs",
+                                                          "antipodal_me_scs"))):
+                chosen = [p for p, k in zip(plots, keys) if subset is None or k[2] in subset]
+                if not chosen:
+                    continue
+                gnuplot("set terminal pngcairo size 1000,650\nset output '%s'\nset title '%s: cvg(G) vs valid "
+                        "evaluations (mean, sd over %d seeds)' noenhanced\nset xlabel 'valid evaluations'\n"
+                        "set ylabel 'cvg(G)'\nset key outside right noenhanced\nset grid\nplot %s\n" %
+                        (os.path.join(figures, "%s_%s.png" % (fig, name)), name, seeds, ", ".join(chosen)),
+                        os.path.join(figures, "%s_%s.gp" % (fig, name)))
+    nu_dat = os.path.join(figures, "fig6_nu.dat")
+    with open(nu_dat, "w") as f:
+        for method, values in nus.items():
+            for v in values:
+                f.write("%s %.6f\n" % (method, math.degrees(v)))
+    gnuplot("set terminal pngcairo size 900,550\nset output '%s'\nset title 'nu of successful grasps' noenhanced\n"
+            "set xlabel 'nu (degrees)'\nset ylabel 'grasps'\nset style fill transparent solid 0.5\n"
+            "bin(x) = 5 * floor(x / 5) + 2.5\nset xrange [0:180]\n"
+            "plot '%s' using (strcol(1) eq 'contact_me_scs' ? bin($2) : NaN):(1.0) smooth freq with boxes "
+            "title 'contact_me_scs', '' using (strcol(1) eq 'contact_cma_mae' ? bin($2) : NaN):(1.0) smooth freq "
+            "with boxes title 'contact_cma_mae'\n" % (os.path.join(figures, "fig6_nu.png"), nu_dat),
+            os.path.join(figures, "fig6_nu.gp"))
+
+    # 4. results.md with the findings checked.
+    def cvg(hand, obj, method):
+        for row in table:
+            if (row["hand"], row["object"], row["method"]) == (hand, obj, method):
+                return row["cvg_mean"]
+        return None
+
+    findings = []
+    for hand in hands:
+        ahead = [(obj, r) for obj in objects for r in RANDOM_SCHEMES
+                 if cvg(hand, obj, r) is not None and cvg(hand, obj, "contact_me_scs") is not None]
+        wins = sum(1 for obj, r in ahead if cvg(hand, obj, "contact_me_scs") > cvg(hand, obj, r))
+        findings.append("contact_me_scs ahead of the random schemes on %s: %d of %d comparisons" %
+                        (hand, wins, len(ahead)))
+        pairs = [(cvg(hand, o, "contact_me_scs"), cvg(hand, o, "me_scs")) for o in objects
+                 if cvg(hand, o, "me_scs") is not None and cvg(hand, o, "contact_me_scs") is not None]
+        findings.append("contact prior vs raw me_scs on %s: %s" % (hand, ", ".join(
+            "%.3f vs %.3f" % p for p in pairs)))
+    for (hand, obj, method), curve in curves.items():
+        if method == "antipodal_me_scs" and len(curve) > 2:
+            half = curve[len(curve) // 2][1]
+            findings.append("antipodal_me_scs on %s / %s: cvg %.3f at half budget, %.3f at the end" %
+                            (hand, obj, half, curve[-1][1]))
+    for method, values in nus.items():
+        if values:
+            inside = sum(1 for v in values if v <= math.pi / 4) / len(values)
+            findings.append("%s: %.0f%% of %d successful grasps have nu in [0, pi/4]" % (method, 100 * inside, len(values)))
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    lines = ["# Results of the paper suite (`benchmarks/paper/paper_suite.py %s`)" % ("--paper" if args.paper else "--quick"),
+             "", "Machine: %s, %d cores; wall time of the suite %.0f s." % (cpu, os.cpu_count() or 1, time.time() - started),
+             "", "| hand | object | method | final cvg(G) (mean +- sd over seeds) | budget | s per run | evals/s |",
+             "|---|---|---|---|---|---|---|"]
+    for row in table:
+        lines.append("| %s | %s | %s | %.3f +- %.3f | %d | %.0f | %.0f |" % (
+            row["hand"], row["object"], row["method"], row["cvg_mean"], row["cvg_sd"], row["budget"], row["wall"],
+            row["evals_per_s"]))
+    lines += ["", "## The paper's findings, checked", ""] + ["- " + f for f in findings]
+    lines += ["", "Figures: %s (fig4_* per hand and object, fig5_* prior comparison, fig6_nu.png, "
+              "fig7 heat maps in each object folder)." % figures]
+    with open(os.path.join(args.out, "results.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    if args.results:
+        shutil.copy(os.path.join(args.out, "results.md"), args.results)
+    print("results: %s" % os.path.join(args.out, "results.md"))
+
+
+if __name__ == "__main__":
+    main()
