@@ -36,7 +36,7 @@ TWO_FINGER = {"panda_2f", "robotiq_2f", "builtin:parallel"}  # antipodal needs a
 PRESETS = {
     # Budgets are valid evaluations; batch is the population / offspring size.
     "quick": {"hands": ["panda_2f", "allegro"], "objects": ["banana", "bowl"], "seeds": 3,
-              "budget": {"panda_2f": 1500, "allegro": 600}, "batch": 100, "reference_budget": 3},
+              "budget": {"panda_2f": 400, "allegro": 150}, "batch": 50, "reference_budget": 5},
     "paper": {"hands": ["panda_2f", "bh280", "allegro", "shadow"],
               "objects": ["banana", "bowl", "cracker_box", "rubiks_cube", "tennis_ball", "chips_can"],
               "seeds": 5, "budget": 100000, "batch": 500, "reference_budget": 10},
@@ -195,7 +195,7 @@ def main():
             for v in values:
                 f.write("%s %.6f\n" % (method, math.degrees(v)))
     gnuplot("set terminal pngcairo size 900,550\nset output '%s'\nset title 'nu of successful grasps' noenhanced\n"
-            "set xlabel 'nu (degrees)'\nset ylabel 'grasps'\nset style fill transparent solid 0.5\n"
+            "set xlabel 'nu (degrees)'\nset ylabel 'grasps'\nset key noenhanced\nset style fill transparent solid 0.5\n"
             "bin(x) = 5 * floor(x / 5) + 2.5\nset xrange [0:180]\n"
             "plot '%s' using (strcol(1) eq 'contact_me_scs' ? bin($2) : NaN):(1.0) smooth freq with boxes "
             "title 'contact_me_scs', '' using (strcol(1) eq 'contact_cma_mae' ? bin($2) : NaN):(1.0) smooth freq "
