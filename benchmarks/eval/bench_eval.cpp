@@ -12,17 +12,19 @@
 
 #include "../common/bench_support.hpp"
 #include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/pipeline/grasp_search.hpp"
 
 using namespace qdgrasp;
 using bench::cpu_seconds;
 
 namespace {
 
+/// The prior named as pipeline::to_string names it.
 std::unique_ptr<prior::Prior> make_prior(const std::string& name) {
-  if (name == "contact") return std::make_unique<prior::ContactPrior>(prior::ContactPrior::contact());
-  if (name == "approach") return std::make_unique<prior::ContactPrior>(prior::ContactPrior::approach());
-  if (name == "antipodal") return std::make_unique<prior::AntipodalPrior>();
-  if (name == "raw") return std::make_unique<prior::RawPrior>();
+  using pipeline::PriorKind;
+  for (const PriorKind kind : {PriorKind::Contact, PriorKind::Approach, PriorKind::Antipodal, PriorKind::Raw}) {
+    if (name == pipeline::to_string(kind)) return pipeline::make_prior(kind);
+  }
   throw InvalidArgument("--prior: unknown prior '" + name + "' (contact, approach, antipodal, raw)");
 }
 

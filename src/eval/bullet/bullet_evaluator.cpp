@@ -198,16 +198,24 @@ struct BulletEvaluator::Scene {
   std::vector<LinkData> links;    // Bullet links in order
   int mount_count = 6;            // mount joints = Bullet links 0..5; link 5 is the hand base
   std::vector<int> bullet_of_hand_link;
-  std::vector<std::vector<ShapeData>> object_parts;  // one hull each, in the COM frame
+  std::vector<ShapeData> object_parts;  // one hull each, in the COM frame
   bool mount_from_urdf = false;
   std::vector<int> actuated_link;  // Bullet link of each actuated joint of the description
-  Eigen::VectorXd open_q;          // Gripper::open_configuration()
+  /// Per synergy, the target of every actuated joint during closing: `closed` for the synergy's
+  /// joints, the open value for the others (protocol 8.1 step 6).
+  std::vector<std::vector<double>> closing_targets;
 
   std::mutex pool_mutex;
   std::vector<std::unique_ptr<Workspace>> pool;
 
   Scene(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o, BulletOptions opt);
   [[nodiscard]] int hand_base_link() const noexcept { return mount_count - 1; }
+  /// The object's collider: the compound of its convex parts (pybullet nests the V-HACD groups in
+  /// a second compound; its extra margin only widens the AABB the inertia is taken from, so it is
+  /// folded into the outer compound's margin). The caller owns it (delete_compound).
+  [[nodiscard]] btCompoundShape* object_compound() const {
+    return make_compound(object_parts, Isometry3::Identity(), 2.0 * kUrdfMargin);
+  }
   /// Bullet's rotation parent COM -> hand base COM with an extra rotation `extra` between the
   /// mount chain's end and the hand (identity: the seed's base-frame shakes; the grasp rotation
   /// for world-frame shakes): (I_p^T * J * extra * I_c)^T with the inertial and joint rotations.
@@ -302,12 +310,17 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     QDGRASP_THROW_UNLESS(it != links.end(), gripper->description_file, ": actuated joint '", a.name, "' not found");
     actuated_link.push_back(int(it - links.begin()));
   }
-  open_q = gripper->open_configuration();
+  const Eigen::VectorXd open = gripper->open_configuration();
+  for (const gripper::Synergy& synergy : gripper->description.synergies) {
+    std::vector<double>& targets = closing_targets.emplace_back();
+    for (const auto& a : gripper->description.actuated_joints) targets.push_back(open[a.q_index]);
+    for (int a : synergy.actuated) targets[std::size_t(a)] = gripper->description.actuated_joints[std::size_t(a)].closed;
+  }
   for (int f : gripper->finger_link_indices) links[std::size_t(bullet_of_hand_link[std::size_t(f)])].finger = true;
   for (const auto& part : object->collision_parts) {
     ShapeData s;
     s.points = part.vertices;
-    object_parts.push_back({s});
+    object_parts.push_back(std::move(s));
   }
 }
 
@@ -389,13 +402,9 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   world->getDispatchInfo().m_deterministicOverlappingPairs = false;
 
   // Object first (the seed loads it before the gripper): a floating-base multibody without
-  // links, its collider the compound of the convex parts (pybullet nests the V-HACD groups in a
-  // second compound; its extra margin only widens the AABB the inertia is taken from, so it is
-  // folded into the outer compound's margin).
+  // links, its collider the compound of the convex parts.
   {
-    std::vector<ShapeData> parts;
-    for (const auto& p : s.object_parts) parts.push_back(p.front());
-    btCompoundShape* compound = make_compound(parts, Isometry3::Identity(), 2.0 * kUrdfMargin);
+    btCompoundShape* compound = s.object_compound();
     compounds.push_back(compound);
     const btVector3 inertia = pybullet_inertia(*compound, s.object->mass, true);
     object = std::make_unique<btMultiBody>(0, btScalar(s.object->mass), inertia, false, false);
@@ -731,9 +740,7 @@ Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
   btCompoundShape* compound = nullptr;
   btVector3 inertia;
   if (name == "object") {
-    std::vector<ShapeData> parts;
-    for (const auto& p : s.object_parts) parts.push_back(p.front());
-    compound = make_compound(parts, Isometry3::Identity(), 2.0 * kUrdfMargin);
+    compound = s.object_compound();
     inertia = pybullet_inertia(*compound, s.object->mass, true);
   } else {
     const auto it = std::find_if(s.links.begin(), s.links.end(), [&](const LinkData& l) { return l.name == name; });
@@ -774,15 +781,11 @@ void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t
   // held at their start value, the mount joints held at 0. Commands persist, so they are set
   // once; pybullet re-sends the same values every step.
   const auto closing_start = Clock::now();
-  const gripper::Synergy& synergy = d.synergies[std::size_t(grasp.synergy)];
-  const Eigen::VectorXd& open = s.open_q;
-  std::vector<bool> closes(d.actuated_joints.size(), false);
-  for (int a : synergy.actuated) closes[std::size_t(a)] = true;
+  const std::vector<double>& targets = s.closing_targets[std::size_t(grasp.synergy)];
   for (std::size_t a = 0; a < d.actuated_joints.size(); ++a) {
     const gripper::ActuatedJoint& j = d.actuated_joints[a];
-    const int link = s.actuated_link[a];
-    const double target = closes[a] ? j.closed : open[j.q_index];
-    w.position_control(link, target, opt.finger_position_gain, opt.finger_velocity_gain, j.velocity, j.force);
+    w.position_control(s.actuated_link[a], targets[a], opt.finger_position_gain, opt.finger_velocity_gain, j.velocity,
+                       j.force);
   }
   for (int k = 0; k < s.mount_count; ++k) {
     w.position_control(k, 0.0, opt.finger_position_gain, opt.finger_velocity_gain, opt.hold_max_velocity, d.base_hold_force);
