@@ -352,6 +352,8 @@ int main(int argc, char** argv) {
   auto* o_batch = run_cmd->add_option("--batch", rc.search.batch_size, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
   auto* o_reference = run_cmd->add_option("--reference", rc.reference, "reference set (x,y,z,fitness CSV): coverage per generation")
       ->check(CLI::ExistingFile);
+  auto* o_seed_loop = run_cmd->add_flag("--seed-random-baseline", rc.search.seed_random_baseline,
+                                       "random baselines as the seed looped (generation 1 repeated, invalids replaced by duplicates)");
 
   std::string cov_run, cov_reference;
   CLI::App* cov_cmd = app.add_subcommand("coverage", "cvg(G) of a run against a reference set");
@@ -402,6 +404,7 @@ int main(int argc, char** argv) {
         if (o_dr->count()) file.physics.domain_randomisation.trials = rc.physics.domain_randomisation.trials;
         if (o_batch->count()) file.search.batch_size = rc.search.batch_size;
         if (o_reference->count()) file.reference = rc.reference;
+        if (o_seed_loop->count()) file.search.seed_random_baseline = rc.search.seed_random_baseline;
         rc = file;
       } else {
         rc.search.method = pipeline::parse_method(method);

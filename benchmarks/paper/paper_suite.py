@@ -31,15 +31,17 @@ import time
 METHODS = ["contact_rand", "approach_rand", "antipodal_rand", "me_rand", "me_scs", "contact_me_scs",
            "approach_me_scs", "antipodal_me_scs", "contact_cma_mae", "approach_cma_mae", "cma_mae"]
 RANDOM_SCHEMES = ["contact_rand", "approach_rand", "antipodal_rand"]
+SEED_LOOP = "_seedloop"  # label suffix of a random scheme run with the seed's loop (protocol 14.10)
 TWO_FINGER = {"panda_2f", "robotiq_2f", "builtin:parallel"}  # antipodal needs a parallel gripper
 
 PRESETS = {
     # Budgets are valid evaluations; batch is the population / offspring size.
     "quick": {"hands": ["panda_2f", "allegro"], "objects": ["banana", "bowl"], "seeds": 3,
-              "budget": {"panda_2f": 400, "allegro": 150}, "batch": 50, "reference_budget": 5},
+              "budget": {"panda_2f": 400, "allegro": 150}, "batch": 50, "reference_budget": 5,
+              "random_baseline": "both"},
     "paper": {"hands": ["panda_2f", "bh280", "allegro", "shadow"],
               "objects": ["banana", "bowl", "cracker_box", "rubiks_cube", "tennis_ball", "chips_can"],
-              "seeds": 5, "budget": 100000, "batch": 500, "reference_budget": 10},
+              "seeds": 5, "budget": 100000, "batch": 500, "reference_budget": 10, "random_baseline": "both"},
 }
 
 
@@ -60,6 +62,31 @@ def coverage_at(points, x):
         if evaluations <= x:
             best = cvg
     return best
+
+
+def success_keys(run_dir):
+    """Rounded positions (protocol 11: numpy around(., 2), half to even) of a run's successes."""
+    with open(os.path.join(run_dir, "grasps.csv")) as f:
+        return {(round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100))
+                for r in csv.DictReader(f) if r["success"] == "1"}
+
+
+def reference_keys(path):
+    with open(path) as f:
+        return {(round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100))
+                for r in csv.DictReader(f)}
+
+
+def variants(method, mode):
+    """(label, method, extra qdgrasp flags): random schemes with fresh genomes and / or the seed's loop."""
+    if method not in RANDOM_SCHEMES:
+        return [(method, method, [])]
+    out = []
+    if mode in ("fresh", "both"):
+        out.append((method, method, []))
+    if mode in ("seed", "both"):
+        out.append((method + SEED_LOOP, method, ["--seed-random-baseline"]))
+    return out
 
 
 def gnuplot(script, path):
@@ -85,6 +112,10 @@ def main():
     ap.add_argument("--budget", type=int, help="valid evaluations per run (overrides the preset)")
     ap.add_argument("--batch", type=int)
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--random-baseline", choices=["fresh", "seed", "both"],
+                    help="random schemes with fresh genomes (our default), with the seed's loop "
+                         "(generation 1 repeated, invalids replaced by duplicates: qdgrasp run "
+                         "--seed-random-baseline), or both (default: the preset's)")
     ap.add_argument("--results", help="also copy results.md here (e.g. docs/results.md)")
     args = ap.parse_args()
     preset = dict(PRESETS["paper" if args.paper else "quick"])
@@ -129,14 +160,18 @@ def main():
                 subprocess.check_call([args.qdgrasp, "reference", "--out", reference] + ref_runs,
                                       stdout=subprocess.DEVNULL)
             # 2. Every method, every seed.
-            methods = [m for m in args.methods if "antipodal" not in m or hand in TWO_FINGER]
-            for method in methods:
-                finals, walls, rates, points = [], [], [], []
+            methods = [v for m in args.methods if "antipodal" not in m or hand in TWO_FINGER
+                       for v in variants(m, args.random_baseline or preset["random_baseline"])]
+            pair_rows = []
+            for label, method, flags in methods:
+                finals, walls, rates, points, dirs = [], [], [], [], []
                 for seed in range(seeds):
-                    out = os.path.join(base, method, "seed%d" % seed)
+                    out = os.path.join(base, label, "seed%d" % seed)
                     os.makedirs(os.path.dirname(out), exist_ok=True)
-                    code = run(common + ["--method", method, "--seed", str(seed), "--out", out,
-                                         "--budget", str(budget_of(hand)), "--reference", reference], out + ".log")
+                    dirs.append(out)
+                    code = run(common + flags + ["--method", method, "--seed", str(seed), "--out", out,
+                                                 "--budget", str(budget_of(hand)), "--reference", reference],
+                               out + ".log")
                     if code != 0:
                         sys.exit("run failed: see %s.log" % out)
                     with open(os.path.join(out, "summary.json")) as f:
@@ -153,15 +188,24 @@ def main():
                 for x in grid:
                     values = [coverage_at(p, x) for p in points]
                     curve.append((x, statistics.mean(values), statistics.pstdev(values)))
-                curves[(hand, obj, method)] = curve
-                table.append({"hand": hand, "object": obj, "method": method, "cvg_mean": statistics.mean(finals),
+                curves[(hand, obj, label)] = curve
+                table.append({"hand": hand, "object": obj, "method": label, "cvg_mean": statistics.mean(finals),
                               "cvg_sd": statistics.pstdev(finals), "wall": statistics.mean(walls),
-                              "evals_per_s": statistics.mean(rates), "seeds": seeds, "budget": budget_of(hand)})
-                heat = os.path.join(base, method, "seed0", "heatmap.png")
+                              "evals_per_s": statistics.mean(rates), "seeds": seeds, "budget": budget_of(hand),
+                              "keys": [success_keys(d) for d in dirs]})
+                pair_rows.append(table[-1])
+                heat = os.path.join(base, label, "seed0", "heatmap.png")
                 if os.path.isfile(heat):
-                    shutil.copy(heat, os.path.join(base, "fig7_heatmap_%s.png" % method))
-                print("%-10s %-12s %-18s cvg %.3f +- %.3f  (%.0f s per run)" %
-                      (hand, obj, method, table[-1]["cvg_mean"], table[-1]["cvg_sd"], table[-1]["wall"]), flush=True)
+                    shutil.copy(heat, os.path.join(base, "fig7_heatmap_%s.png" % label))
+                print("%-10s %-12s %-24s cvg %.3f +- %.3f  (%.0f s per run)" %
+                      (hand, obj, label, table[-1]["cvg_mean"], table[-1]["cvg_sd"], table[-1]["wall"]), flush=True)
+            # A second yardstick: the pooled reference, S_G united with every success of every run of
+            # this pair, so a method is not judged only against what me_scs / approach_me_scs found.
+            pooled = reference_keys(reference).union(*[k for row in pair_rows for k in row["keys"]])
+            for row in pair_rows:
+                values = [len(k & pooled) / max(len(pooled), 1) for k in row.pop("keys")]
+                row["pooled_mean"], row["pooled_sd"] = statistics.mean(values), statistics.pstdev(values)
+                row["pooled_size"] = len(pooled)
 
     # 3. Figures.
     figures = os.path.join(args.out, "figures")
@@ -203,23 +247,28 @@ def main():
             os.path.join(figures, "fig6_nu.gp"))
 
     # 4. results.md with the findings checked.
-    def cvg(hand, obj, method):
+    def cvg(hand, obj, method, key="cvg_mean"):
         for row in table:
             if (row["hand"], row["object"], row["method"]) == (hand, obj, method):
-                return row["cvg_mean"]
+                return row[key]
         return None
 
     findings = []
     for hand in hands:
-        ahead = [(obj, r) for obj in objects for r in RANDOM_SCHEMES
-                 if cvg(hand, obj, r) is not None and cvg(hand, obj, "contact_me_scs") is not None]
-        wins = sum(1 for obj, r in ahead if cvg(hand, obj, "contact_me_scs") > cvg(hand, obj, r))
-        findings.append("contact_me_scs ahead of the random schemes on %s: %d of %d comparisons" %
-                        (hand, wins, len(ahead)))
+        for suffix, loop in (("", "fresh genomes"), (SEED_LOOP, "the seed's loop")):
+            for key, yardstick in (("cvg_mean", "S_G"), ("pooled_mean", "pooled S_G")):
+                ahead = [(obj, r + suffix) for obj in objects for r in RANDOM_SCHEMES
+                         if cvg(hand, obj, r + suffix) is not None and cvg(hand, obj, "contact_me_scs") is not None]
+                if not ahead:
+                    continue
+                wins = sum(1 for obj, r in ahead if cvg(hand, obj, "contact_me_scs", key) > cvg(hand, obj, r, key))
+                findings.append("contact_me_scs ahead of the random schemes (%s) on %s, against %s: %d of %d "
+                                "comparisons" % (loop, hand, yardstick, wins, len(ahead)))
         pairs = [(cvg(hand, o, "contact_me_scs"), cvg(hand, o, "me_scs")) for o in objects
                  if cvg(hand, o, "me_scs") is not None and cvg(hand, o, "contact_me_scs") is not None]
-        findings.append("contact prior vs raw me_scs on %s: %s" % (hand, ", ".join(
-            "%.3f vs %.3f" % p for p in pairs)))
+        if pairs:
+            findings.append("contact prior vs raw me_scs on %s: %s" % (hand, ", ".join(
+                "%.3f vs %.3f" % p for p in pairs)))
     for (hand, obj, method), curve in curves.items():
         if method == "antipodal_me_scs" and len(curve) > 2:
             half = curve[len(curve) // 2][1]
@@ -235,14 +284,15 @@ def main():
             cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    lines = ["# Results of the paper suite (`benchmarks/paper/paper_suite.py %s`)" % ("--paper" if args.paper else "--quick"),
+    lines = ["# Results of the paper suite (`benchmarks/paper/paper_suite.py %s`)" % " ".join(sys.argv[1:]),
              "", "Machine: %s, %d cores; wall time of the suite %.0f s." % (cpu, os.cpu_count() or 1, time.time() - started),
-             "", "| hand | object | method | final cvg(G) (mean +- sd over seeds) | budget | s per run | evals/s |",
-             "|---|---|---|---|---|---|---|"]
+             "", "| hand | object | method | final cvg(G) (mean +- sd over seeds) | vs pooled S_G (size) | budget | "
+             "s per run | evals/s |",
+             "|---|---|---|---|---|---|---|---|"]
     for row in table:
-        lines.append("| %s | %s | %s | %.3f +- %.3f | %d | %.0f | %.0f |" % (
-            row["hand"], row["object"], row["method"], row["cvg_mean"], row["cvg_sd"], row["budget"], row["wall"],
-            row["evals_per_s"]))
+        lines.append("| %s | %s | %s | %.3f +- %.3f | %.3f +- %.3f (%d) | %d | %.0f | %.0f |" % (
+            row["hand"], row["object"], row["method"], row["cvg_mean"], row["cvg_sd"], row["pooled_mean"],
+            row["pooled_sd"], row["pooled_size"], row["budget"], row["wall"], row["evals_per_s"]))
     lines += ["", "## The paper's findings, checked", ""] + ["- " + f for f in findings]
     lines += ["", "Figures: %s (fig4_* per hand and object, fig5_* prior comparison, fig6_nu.png, "
               "fig7 heat maps in each object folder)." % figures]

@@ -39,6 +39,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"sigma"}, c.search.sigma);
   f(Path{"per_gene_probability"}, c.search.per_gene_probability);
   f(Path{"resample_invalid"}, c.search.resample_invalid);
+  f(Path{"seed_random_baseline"}, c.search.seed_random_baseline);
   f(Path{"cell_size"}, c.search.cell_size);
   f(Path{"cma", "emitters"}, c.search.cma_emitters);
   f(Path{"cma", "batch"}, c.search.cma_batch);

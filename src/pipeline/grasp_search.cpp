@@ -153,17 +153,21 @@ struct GraspSearch::Impl {
     return records;
   }
 
-  /// Asks `ask(out)` for batches until `batch_size` valid grasps are collected (protocol 10.4).
+  /// Asks `ask(out, valid_in_last_round)` for batches until `batch_size` valid grasps are
+  /// collected (protocol 10.4); the first round is told `batch_size`.
   template <typename Ask>
   std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation) {
     std::vector<GraspRecord> valid;
     qd::Matrix genomes(dim, Eigen::Index(config.batch_size));
+    std::size_t valid_in_last_round = config.batch_size;
     for (std::size_t round = 0; valid.size() < config.batch_size; ++round) {
       QDGRASP_THROW_UNLESS(round < config.max_resample_rounds, "method ", config.method.name, ": no more than ",
                            valid.size(), " valid grasps in ", round, " batches of ", config.batch_size,
                            " (the prior rarely gives a pose that does not overlap the object)");
-      ask(genomes);
+      ask(genomes, valid_in_last_round);
+      valid_in_last_round = 0;
       for (auto& r : evaluate(genomes, generation)) {
+        if (r.result.is_valid) ++valid_in_last_round;
         if (r.result.is_valid && valid.size() < config.batch_size) valid.push_back(std::move(r));
         else if (r.result.is_valid) break;
       }
@@ -210,7 +214,7 @@ struct GraspSearch::Impl {
                                  Rng::stream(config.seed, "emitter", 0));
     bool go_on = true;
     while (go_on) {
-      const auto ask = [&](qd::Matrix& out) {
+      const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
         if (archive.empty()) uniform.ask(archive, out);
         else emitter.ask(archive, out);
       };
@@ -226,9 +230,39 @@ struct GraspSearch::Impl {
 
   IterationStats run_random(const Observer& observer) {
     qd::RandomEmitter uniform(qd::Bounds::symmetric(dim), config.batch_size, Rng::stream(config.seed, "initial"));
+    // The seed's loop (config.seed_random_baseline): offspring = a permutation of the current
+    // population, re-drawn from that same population for every re-sampling round; the population
+    // is the valid initial batch for generation 1, then a fresh uniform batch per generation.
+    qd::Matrix population(dim, Eigen::Index(config.batch_size));
+    Rng shuffle = Rng::stream(config.seed, "random-baseline-permutation");
+    const auto permuted = [&](qd::Matrix& out) {
+      std::vector<Eigen::Index> order(std::size_t(population.cols()));
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = Eigen::Index(i);
+      for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[shuffle.below(i)]);
+      // Cycling covers a generation-1 population smaller than a batch (resample_invalid off).
+      for (Eigen::Index j = 0; j < out.cols(); ++j) out.col(j) = population.col(order[std::size_t(j) % order.size()]);
+    };
+    const auto fresh_population = [&] {
+      population.resize(dim, Eigen::Index(config.batch_size));
+      uniform.ask(outcome, population);
+    };
     bool go_on = true;
     while (go_on) {
-      auto batch = valid_batch([&](qd::Matrix& out) { uniform.ask(outcome, out); }, stats.generation);
+      const bool seed_loop = config.seed_random_baseline && stats.generation > 0 && population.cols() > 0;
+      if (seed_loop && stats.generation > 1) fresh_population();
+      auto batch = valid_batch(
+          [&](qd::Matrix& out, std::size_t valid_in_last_round) {
+            if (!seed_loop) return uniform.ask(outcome, out);
+            // A population without a valid member would make the seed loop forever; it is
+            // replaced by a fresh one (a departure: the seed hangs there).
+            if (valid_in_last_round == 0) fresh_population();
+            permuted(out);
+          },
+          stats.generation);
+      if (config.seed_random_baseline && stats.generation == 0) {
+        population.resize(dim, Eigen::Index(batch.size()));
+        for (std::size_t j = 0; j < batch.size(); ++j) population.col(Eigen::Index(j)) = batch[j].genome;
+      }
       stats.archive_size = outcome.size();
       go_on = report(batch, observer);
     }

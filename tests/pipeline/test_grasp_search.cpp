@@ -2,6 +2,8 @@
 // across thread counts, every algorithm running, early stop. Small batches keep it to seconds.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "qdgrasp/eval/bullet_evaluator.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
@@ -111,6 +113,55 @@ TEST_CASE("Every algorithm runs: random sampling, ME_rand, CMA-MAE, CMA-ME", "[p
     CHECK(last.evaluations_all >= last.evaluations);
     CHECK(last.archive_size > 0);
   }
+}
+
+TEST_CASE("Random baselines: fresh genomes by default, the seed's loop on request (protocol 10.4, 14.10)", "[pipeline]") {
+  const Fixture f;
+  struct Generation {
+    std::vector<std::vector<double>> genomes;  // of the grasps that reached the object
+    std::size_t evaluated = 0;                 // all evaluations of the generation
+  };
+  const auto generations = [&](bool seed_loop) {
+    auto c = f.config("contact_rand", 150);
+    c.seed_random_baseline = seed_loop;
+    std::vector<Generation> out;
+    std::size_t before = 0;
+    pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
+    (void)search.run([&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> r) {
+      Generation g;
+      for (const auto& rec : r) g.genomes.emplace_back(rec.genome.data(), rec.genome.data() + rec.genome.size());
+      std::sort(g.genomes.begin(), g.genomes.end());
+      g.evaluated = s.evaluations_all - before;
+      before = s.evaluations_all;
+      out.push_back(std::move(g));
+      return true;
+    });
+    return out;
+  };
+  const auto count_duplicates = [](std::vector<std::vector<double>> sorted) {
+    const auto n = sorted.size();
+    return n - std::size_t(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+  };
+
+  const auto seed = generations(true);
+  REQUIRE(seed.size() == 6);
+  REQUIRE_FALSE(seed[0].genomes.empty());
+  // Generation 1 re-evaluates the valid initial population, each member once, nothing re-sampled.
+  CHECK(seed[1].genomes == seed[0].genomes);
+  CHECK(seed[1].evaluated == 30);
+  std::size_t seed_duplicates = 0, resampled = 0;
+  for (std::size_t g = 2; g < seed.size(); ++g) {
+    seed_duplicates += count_duplicates(seed[g].genomes);
+    resampled += seed[g].evaluated - 30;
+  }
+  REQUIRE(resampled > 0);  // the contact prior gives overlaps here, so invalids were replaced
+  CHECK(seed_duplicates > 0);
+
+  // Default: every evaluation a fresh uniform genome, no grasp evaluated twice.
+  std::vector<std::vector<double>> all;
+  for (const auto& g : generations(false)) all.insert(all.end(), g.genomes.begin(), g.genomes.end());
+  std::sort(all.begin(), all.end());
+  CHECK(count_duplicates(all) == 0);
 }
 
 TEST_CASE("The observer can stop a run; bad settings are errors naming the field", "[pipeline]") {

@@ -65,6 +65,11 @@ struct SearchConfig {
   double cell_size = 0.01;          // behaviour grid voxel side, m
   bool resample_invalid = true;     // protocol 10.4 (the seed's default; -ii turns it off)
   std::size_t max_resample_rounds = 1000;  // a prior that never gives a valid grasp stops the run
+  // The random baselines' loop as the seed ran it (protocol 10.2, 10.4, 14.10): generation 1
+  // re-evaluates the initial population, and an invalid offspring is replaced by re-selecting the
+  // same population, i.e. by a duplicate of a valid member. Off (default): every evaluation is a
+  // fresh uniform genome. On: counted evaluations compare with the paper's curves.
+  bool seed_random_baseline = false;
   void validate() const;
 };
 
