@@ -64,11 +64,30 @@ def coverage_at(points, x):
     return best
 
 
-def success_keys(run_dir):
-    """Rounded positions (protocol 11: numpy around(., 2), half to even) of a run's successes."""
+def profile(run_dir):
+    """What a run's evaluations bought, from its grasps.csv (every grasp that reached the object):
+    the rounded positions of its successes (protocol 11: numpy around(., 2), half to even), the
+    number of successes, of rows and of distinct genomes among the rows."""
+    keys, successes, rows, genomes = set(), 0, 0, set()
     with open(os.path.join(run_dir, "grasps.csv")) as f:
-        return {(round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100))
-                for r in csv.DictReader(f) if r["success"] == "1"}
+        for r in csv.DictReader(f):
+            rows += 1
+            genomes.add(tuple(v for k, v in r.items() if k.startswith("gene_")))
+            if r["success"] == "1":
+                successes += 1
+                keys.add((round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100)))
+    return {"keys": keys, "successes": successes, "rows": rows, "distinct": len(genomes)}
+
+
+def complete(run_dir, method, seed, budget):
+    """A finished, uninterrupted run of this method, seed and budget (for --resume)."""
+    try:
+        with open(os.path.join(run_dir, "summary.json")) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        return False
+    return (summary.get("method") == method and summary.get("seed") == seed and summary.get("budget") == budget
+            and not summary.get("interrupted", True))
 
 
 def reference_keys(path):
@@ -116,6 +135,8 @@ def main():
                     help="random schemes with fresh genomes (our default), with the seed's loop "
                          "(generation 1 repeated, invalids replaced by duplicates: qdgrasp run "
                          "--seed-random-baseline), or both (default: the preset's)")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the runs already complete in --out (same method, seed and budget), run the rest")
     ap.add_argument("--results", help="also copy results.md here (e.g. docs/results.md)")
     args = ap.parse_args()
     preset = dict(PRESETS["paper" if args.paper else "quick"])
@@ -152,10 +173,12 @@ def main():
                 for k, method in enumerate(["me_scs", "approach_me_scs"]):
                     out = os.path.join(base, "reference_runs", method)
                     os.makedirs(os.path.dirname(out), exist_ok=True)
-                    code = run(common + ["--method", method, "--seed", str(1000 + k), "--out", out,
-                                         "--budget", str(preset["reference_budget"] * budget_of(hand))], out + ".log")
-                    if code != 0:
-                        sys.exit("reference run failed: see %s.log" % out)
+                    ref_budget = preset["reference_budget"] * budget_of(hand)
+                    if not (args.resume and complete(out, method, 1000 + k, ref_budget)):
+                        code = run(common + ["--method", method, "--seed", str(1000 + k), "--out", out,
+                                             "--budget", str(ref_budget)], out + ".log")
+                        if code != 0:
+                            sys.exit("reference run failed: see %s.log" % out)
                     ref_runs.append(out)
                 subprocess.check_call([args.qdgrasp, "reference", "--out", reference] + ref_runs,
                                       stdout=subprocess.DEVNULL)
@@ -164,21 +187,23 @@ def main():
                        for v in variants(m, args.random_baseline or preset["random_baseline"])]
             pair_rows = []
             for label, method, flags in methods:
-                finals, walls, rates, points, dirs = [], [], [], [], []
+                finals, walls, rates, points, dirs, valid = [], [], [], [], [], []
                 for seed in range(seeds):
                     out = os.path.join(base, label, "seed%d" % seed)
                     os.makedirs(os.path.dirname(out), exist_ok=True)
                     dirs.append(out)
-                    code = run(common + flags + ["--method", method, "--seed", str(seed), "--out", out,
-                                                 "--budget", str(budget_of(hand)), "--reference", reference],
-                               out + ".log")
-                    if code != 0:
-                        sys.exit("run failed: see %s.log" % out)
+                    if not (args.resume and complete(out, method, seed, budget_of(hand))):
+                        code = run(common + flags + ["--method", method, "--seed", str(seed), "--out", out,
+                                                     "--budget", str(budget_of(hand)), "--reference", reference],
+                                   out + ".log")
+                        if code != 0:
+                            sys.exit("run failed: see %s.log" % out)
                     with open(os.path.join(out, "summary.json")) as f:
                         summary = json.load(f)
                     finals.append(summary["coverage"] or 0.0)
                     walls.append(summary["wall_seconds"])
                     rates.append(summary["evaluations_all"] / max(summary["wall_seconds"], 1e-9))
+                    valid.append(summary["evaluations"])
                     points.append(read_stats(out))
                     if method in nus:
                         with open(os.path.join(out, "grasps.csv")) as f:
@@ -192,7 +217,7 @@ def main():
                 table.append({"hand": hand, "object": obj, "method": label, "cvg_mean": statistics.mean(finals),
                               "cvg_sd": statistics.pstdev(finals), "wall": statistics.mean(walls),
                               "evals_per_s": statistics.mean(rates), "seeds": seeds, "budget": budget_of(hand),
-                              "keys": [success_keys(d) for d in dirs]})
+                              "profiles": [profile(d) for d in dirs], "valid": valid})
                 pair_rows.append(table[-1])
                 heat = os.path.join(base, label, "seed0", "heatmap.png")
                 if os.path.isfile(heat):
@@ -201,11 +226,18 @@ def main():
                       (hand, obj, label, table[-1]["cvg_mean"], table[-1]["cvg_sd"], table[-1]["wall"]), flush=True)
             # A second yardstick: the pooled reference, S_G united with every success of every run of
             # this pair, so a method is not judged only against what me_scs / approach_me_scs found.
-            pooled = reference_keys(reference).union(*[k for row in pair_rows for k in row["keys"]])
+            pooled = reference_keys(reference).union(*[p["keys"] for row in pair_rows for p in row["profiles"]])
             for row in pair_rows:
-                values = [len(k & pooled) / max(len(pooled), 1) for k in row.pop("keys")]
+                profiles = row.pop("profiles")
+                values = [len(p["keys"] & pooled) / max(len(pooled), 1) for p in profiles]
                 row["pooled_mean"], row["pooled_sd"] = statistics.mean(values), statistics.pstdev(values)
                 row["pooled_size"] = len(pooled)
+                # Per valid evaluation: successes, new successful positions; duplicates among the
+                # grasps that reached the object (the seed's random-baseline loop makes them).
+                row["success_rate"] = statistics.mean(p["successes"] / max(n, 1) for p, n in zip(profiles, row["valid"]))
+                row["positions_per_k"] = statistics.mean(1000 * len(p["keys"]) / max(n, 1)
+                                                         for p, n in zip(profiles, row["valid"]))
+                row["duplicates"] = statistics.mean(1 - p["distinct"] / max(p["rows"], 1) for p in profiles)
 
     # 3. Figures.
     figures = os.path.join(args.out, "figures")
@@ -293,6 +325,15 @@ def main():
         lines.append("| %s | %s | %s | %.3f +- %.3f | %.3f +- %.3f (%d) | %d | %.0f | %.0f |" % (
             row["hand"], row["object"], row["method"], row["cvg_mean"], row["cvg_sd"], row["pooled_mean"],
             row["pooled_sd"], row["pooled_size"], row["budget"], row["wall"], row["evals_per_s"]))
+    lines += ["", "What the evaluations bought (means over seeds): successes per valid evaluation, distinct "
+              "successful 1 cm positions per 1,000 valid evaluations, and the share of the grasps that "
+              "reached the object that repeat an earlier genome.", "",
+              "| hand | object | method | successes / eval | positions / 1k evals | duplicates |",
+              "|---|---|---|---|---|---|"]
+    for row in table:
+        lines.append("| %s | %s | %s | %.2f | %.0f | %.0f%% |" % (row["hand"], row["object"], row["method"],
+                                                             row["success_rate"], row["positions_per_k"],
+                                                             100 * row["duplicates"]))
     lines += ["", "## The paper's findings, checked", ""] + ["- " + f for f in findings]
     lines += ["", "Figures: %s (fig4_* per hand and object, fig5_* prior comparison, fig6_nu.png, "
               "fig7 heat maps in each object folder)." % figures]
