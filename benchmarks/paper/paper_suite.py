@@ -156,7 +156,10 @@ def main():
     started = time.time()
     table = []   # rows of the results table
     curves = {}  # (hand, object, method) -> [(x, mean, sd)]
-    nus = {"contact_me_scs": [], "contact_cma_mae": []}
+    # nu of successful grasps per (hand, object, method); contact_rand, the same prior without
+    # optimisation, tells what physics alone selects.
+    NU_METHODS = ("contact_me_scs", "contact_cma_mae", "contact_rand")
+    nus = {}
     for hand in hands:
         for obj in objects:
             base = os.path.join(args.out, hand.replace(":", "_"), obj.replace(":", "_"))
@@ -205,9 +208,10 @@ def main():
                     rates.append(summary["evaluations_all"] / max(summary["wall_seconds"], 1e-9))
                     valid.append(summary["evaluations"])
                     points.append(read_stats(out))
-                    if method in nus:
+                    if label in NU_METHODS:
                         with open(os.path.join(out, "grasps.csv")) as f:
-                            nus[method] += [float(r["nu"]) for r in csv.DictReader(f) if r["success"] == "1" and r["nu"]]
+                            nus.setdefault((hand, obj, label), []).extend(
+                                float(r["nu"]) for r in csv.DictReader(f) if r["success"] == "1" and r["nu"])
                 grid = sorted({e for p in points for e, _ in p})
                 curve = []
                 for x in grid:
@@ -265,18 +269,26 @@ def main():
                         "set ylabel 'cvg(G)'\nset key outside right noenhanced\nset grid\nplot %s\n" %
                         (os.path.join(figures, "%s_%s.png" % (fig, name)), name, seeds, ", ".join(chosen)),
                         os.path.join(figures, "%s_%s.gp" % (fig, name)))
-    nu_dat = os.path.join(figures, "fig6_nu.dat")
-    with open(nu_dat, "w") as f:
-        for method, values in nus.items():
-            for v in values:
-                f.write("%s %.6f\n" % (method, math.degrees(v)))
-    gnuplot("set terminal pngcairo size 900,550\nset output '%s'\nset title 'nu of successful grasps' noenhanced\n"
-            "set xlabel 'nu (degrees)'\nset ylabel 'grasps'\nset key noenhanced\nset style fill transparent solid 0.5\n"
-            "bin(x) = 5 * floor(x / 5) + 2.5\nset xrange [0:180]\n"
-            "plot '%s' using (strcol(1) eq 'contact_me_scs' ? bin($2) : NaN):(1.0) smooth freq with boxes "
-            "title 'contact_me_scs', '' using (strcol(1) eq 'contact_cma_mae' ? bin($2) : NaN):(1.0) smooth freq "
-            "with boxes title 'contact_cma_mae'\n" % (os.path.join(figures, "fig6_nu.png"), nu_dat),
-            os.path.join(figures, "fig6_nu.gp"))
+    # Fig. 6 per hand (objects pooled): the share of successful grasps per 5-degree bin of nu.
+    for hand in hands:
+        per_method = {m: [v for (h, _, mm), vs in nus.items() if h == hand and mm == m for v in vs] for m in NU_METHODS}
+        per_method = {m: v for m, v in per_method.items() if v}
+        if not per_method:
+            continue
+        name = hand.replace(":", "_")
+        nu_dat = os.path.join(figures, "fig6_nu_%s.dat" % name)
+        with open(nu_dat, "w") as f:
+            for method, values in per_method.items():
+                for v in values:
+                    f.write("%s %.6f %.8f\n" % (method, math.degrees(v), 1.0 / len(values)))
+        plots = ["'%s' using (strcol(1) eq '%s' ? bin($2) : NaN):3 smooth freq with boxes title '%s (%d)'" %
+                 (nu_dat, m, m, len(v)) for m, v in per_method.items()]
+        gnuplot("set terminal pngcairo size 900,550\nset output '%s'\nset title '%s: nu of successful grasps' "
+                "noenhanced\nset xlabel 'nu (degrees)'\nset ylabel 'share of successful grasps'\nset key noenhanced\n"
+                "set style fill transparent solid 0.4\nset boxwidth 5\nbin(x) = 5 * floor(x / 5) + 2.5\nset xrange [0:180]\n"
+                "set arrow from 45, graph 0 to 45, graph 1 nohead dashtype 2\nplot %s\n" %
+                (os.path.join(figures, "fig6_nu_%s.png" % name), name, ", ".join(plots)),
+                os.path.join(figures, "fig6_nu_%s.gp" % name))
 
     # 4. results.md with the findings checked.
     def cvg(hand, obj, method, key="cvg_mean"):
@@ -306,10 +318,11 @@ def main():
             half = curve[len(curve) // 2][1]
             findings.append("antipodal_me_scs on %s / %s: cvg %.3f at half budget, %.3f at the end" %
                             (hand, obj, half, curve[-1][1]))
-    for method, values in nus.items():
+    for (hand, obj, method), values in nus.items():
         if values:
             inside = sum(1 for v in values if v <= math.pi / 4) / len(values)
-            findings.append("%s: %.0f%% of %d successful grasps have nu in [0, pi/4]" % (method, 100 * inside, len(values)))
+            findings.append("%s on %s / %s: %.0f%% of %d successful grasps have nu in [0, pi/4]" %
+                            (method, hand, obj, 100 * inside, len(values)))
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as f:
@@ -335,7 +348,7 @@ def main():
                                                              row["success_rate"], row["positions_per_k"],
                                                              100 * row["duplicates"]))
     lines += ["", "## The paper's findings, checked", ""] + ["- " + f for f in findings]
-    lines += ["", "Figures: %s (fig4_* per hand and object, fig5_* prior comparison, fig6_nu.png, "
+    lines += ["", "Figures: %s (fig4_* per hand and object, fig5_* prior comparison, fig6_nu_<hand>.png, "
               "fig7 heat maps in each object folder)." % figures]
     with open(os.path.join(args.out, "results.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
