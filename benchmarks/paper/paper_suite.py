@@ -353,8 +353,47 @@ def main():
     with open(os.path.join(args.out, "results.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     if args.results:
-        shutil.copy(os.path.join(args.out, "results.md"), args.results)
+        publish(args.results, lines, figures, args.out, hands, objects)
     print("results: %s" % os.path.join(args.out, "results.md"))
+
+
+# Everything from this line on in a published results page is hand-written analysis, kept when
+# the suite publishes new numbers above it.
+ANALYSIS_MARKER = "<!-- analysis: kept by paper_suite.py --results -->"
+
+
+def publish(page, lines, figures, out, hands, objects):
+    """Writes `page` (e.g. docs/results.md): the generated tables and findings, the figures copied
+    to results/ beside it and embedded, then the page's hand-written analysis if it had one."""
+    kept = ""
+    if os.path.isfile(page):
+        with open(page) as f:
+            text = f.read()
+        if ANALYSIS_MARKER in text:
+            kept = text[text.index(ANALYSIS_MARKER):]
+    image_dir = os.path.join(os.path.dirname(os.path.abspath(page)), "results")
+    os.makedirs(image_dir, exist_ok=True)
+    images = []
+    for hand in hands:
+        h = hand.replace(":", "_")
+        for obj in objects:
+            o = obj.replace(":", "_")
+            for fig, what in (("fig4", "every method"), ("fig5", "prior comparison (ME_scs)")):
+                images.append((os.path.join(figures, "%s_%s_%s.png" % (fig, h, o)), "%s / %s, %s" % (hand, obj, what)))
+            for method in ("contact_me_scs", "contact_rand"):
+                images.append((os.path.join(out, h, o, "fig7_heatmap_%s.png" % method),
+                               "%s / %s, successful positions of %s (seed 0)" % (hand, obj, method),
+                               "fig7_%s_%s_%s.png" % (h, o, method)))
+        images.append((os.path.join(figures, "fig6_nu_%s.png" % h), "%s, nu of successful grasps" % hand))
+    body = list(lines[:-1])  # the last line points at the run folder's figures
+    body += ["", "## Figures", ""]
+    for path, title, *rename in images:
+        if os.path.isfile(path):
+            name = rename[0] if rename else os.path.basename(path)
+            shutil.copy(path, os.path.join(image_dir, name))
+            body += ["![%s](results/%s)" % (title, name), ""]
+    with open(page, "w") as f:
+        f.write("\n".join(body) + "\n" + (("\n" + kept) if kept else ""))
 
 
 if __name__ == "__main__":
