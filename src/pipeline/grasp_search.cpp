@@ -2,6 +2,8 @@
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
 #include <chrono>
+#include <map>
+#include <vector>
 
 #include "qdgrasp/qd/algorithms.hpp"
 #include "qdgrasp/qd/archive.hpp"
@@ -119,6 +121,11 @@ struct GraspSearch::Impl {
   IterationStats stats;
   std::chrono::steady_clock::time_point start;
   GraspArchive outcome;  // protocol 10.5 / 11: success-first grid of everything evaluated
+  // The seed's random-baseline loop re-evaluates members of one population; the simulation is
+  // deterministic (a clean state per evaluation), so a repeated genome takes its first result
+  // instead of being simulated again. Active only in that loop, cleared with each population.
+  std::map<std::vector<double>, eval::EvaluationResult> repeats;
+  bool reuse_repeats = false;
 
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
        std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
@@ -138,17 +145,30 @@ struct GraspSearch::Impl {
   /// Maps and evaluates the columns of `genomes` (ids assigned in column order).
   std::vector<GraspRecord> evaluate(const Eigen::Ref<const qd::Matrix>& genomes, std::size_t generation) {
     const auto n = std::size_t(genomes.cols());
-    std::vector<eval::EvaluationRequest> requests(n);
+    std::vector<eval::EvaluationRequest> requests;
+    std::vector<std::size_t> simulated;  // records whose request is in `requests`
     std::vector<GraspRecord> records(n);
+    const auto key = [](const Eigen::VectorXd& g) { return std::vector<double>(g.data(), g.data() + g.size()); };
     for (std::size_t i = 0; i < n; ++i) {
       records[i].id = next_id++;
       records[i].generation = generation;
       records[i].genome = genomes.col(Eigen::Index(i));
-      requests[i] = {prior->map(records[i].genome, scene, *gripper), records[i].id};
-      if (const auto* g = std::get_if<prior::Grasp>(&requests[i].grasp)) records[i].grasp = *g;
+      eval::EvaluationRequest request{prior->map(records[i].genome, scene, *gripper), records[i].id};
+      if (const auto* g = std::get_if<prior::Grasp>(&request.grasp)) records[i].grasp = *g;
+      const auto found = reuse_repeats ? repeats.find(key(records[i].genome)) : repeats.end();
+      if (found != repeats.end()) {
+        records[i].result = found->second;
+      } else {
+        requests.push_back(std::move(request));
+        simulated.push_back(i);
+      }
     }
     auto results = evaluator->evaluate_batch(requests, config.threads);
-    for (std::size_t i = 0; i < n; ++i) records[i].result = std::move(results[i]);
+    for (std::size_t k = 0; k < simulated.size(); ++k) {
+      GraspRecord& r = records[simulated[k]];
+      r.result = std::move(results[k]);
+      if (reuse_repeats) repeats.emplace(key(r.genome), r.result);
+    }
     stats.evaluations_all += n;
     return records;
   }
@@ -245,10 +265,13 @@ struct GraspSearch::Impl {
     const auto fresh_population = [&] {
       population.resize(dim, Eigen::Index(config.batch_size));
       uniform.ask(outcome, population);
+      repeats.clear();
     };
     bool go_on = true;
     while (go_on) {
       const bool seed_loop = config.seed_random_baseline && stats.generation > 0 && population.cols() > 0;
+      reuse_repeats = seed_loop;
+      if (stats.generation == 1) repeats.clear();
       if (seed_loop && stats.generation > 1) fresh_population();
       auto batch = valid_batch(
           [&](qd::Matrix& out, std::size_t valid_in_last_round) {

@@ -119,6 +119,7 @@ TEST_CASE("Random baselines: fresh genomes by default, the seed's loop on reques
   const Fixture f;
   struct Generation {
     std::vector<std::vector<double>> genomes;  // of the grasps that reached the object
+    std::vector<std::pair<std::vector<double>, std::vector<double>>> outcomes;  // genome -> fitness, joints after
     std::size_t evaluated = 0;                 // all evaluations of the generation
   };
   const auto generations = [&](bool seed_loop) {
@@ -129,8 +130,14 @@ TEST_CASE("Random baselines: fresh genomes by default, the seed's loop on reques
     pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
     (void)search.run([&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> r) {
       Generation g;
-      for (const auto& rec : r) g.genomes.emplace_back(rec.genome.data(), rec.genome.data() + rec.genome.size());
+      for (const auto& rec : r) {
+        g.genomes.emplace_back(rec.genome.data(), rec.genome.data() + rec.genome.size());
+        std::vector<double> outcome{double(rec.result.fitness)};
+        for (const double value : rec.result.joints_after) outcome.push_back(value);
+        g.outcomes.emplace_back(g.genomes.back(), outcome);
+      }
       std::sort(g.genomes.begin(), g.genomes.end());
+      std::sort(g.outcomes.begin(), g.outcomes.end());
       g.evaluated = s.evaluations_all - before;
       before = s.evaluations_all;
       out.push_back(std::move(g));
@@ -149,6 +156,9 @@ TEST_CASE("Random baselines: fresh genomes by default, the seed's loop on reques
   // Generation 1 re-evaluates the valid initial population, each member once, nothing re-sampled.
   CHECK(seed[1].genomes == seed[0].genomes);
   CHECK(seed[1].evaluated == 30);
+  // ... simulated again with the same outcomes: the determinism that lets a repeated genome of
+  // one population take its first result instead of a second simulation.
+  CHECK(seed[1].outcomes == seed[0].outcomes);
   std::size_t seed_duplicates = 0, resampled = 0;
   for (std::size_t g = 2; g < seed.size(); ++g) {
     seed_duplicates += count_duplicates(seed[g].genomes);

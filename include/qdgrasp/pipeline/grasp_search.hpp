@@ -68,7 +68,8 @@ struct SearchConfig {
   // The random baselines' loop as the seed ran it (protocol 10.2, 10.4, 14.10): generation 1
   // re-evaluates the initial population, and an invalid offspring is replaced by re-selecting the
   // same population, i.e. by a duplicate of a valid member. Off (default): every evaluation is a
-  // fresh uniform genome. On: counted evaluations compare with the paper's curves.
+  // fresh uniform genome. On: counted evaluations compare with the paper's curves. A repeat is
+  // counted as an evaluation but takes its first result rather than a second, identical simulation.
   bool seed_random_baseline = false;
   void validate() const;
 };
