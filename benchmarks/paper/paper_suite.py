@@ -51,8 +51,24 @@ def run(cmd, log):
 
 
 def read_stats(run_dir):
+    """(generation, valid evaluations, cvg(G)) after every generation of a run."""
     with open(os.path.join(run_dir, "stats.csv")) as f:
-        return [(int(r["evaluations"]), float(r["coverage"]) if r["coverage"] else 0.0) for r in csv.DictReader(f)]
+        return [(int(r["generation"]), int(r["evaluations"]), float(r["coverage"]) if r["coverage"] else 0.0)
+                for r in csv.DictReader(f)]
+
+
+def interpolate(points, x):
+    """A curve [(evaluations, value)] read at x evaluations, linearly between generations (from
+    (0, 0)). Methods end their last generation at different counts (CMA-MAE asks 540 at a time),
+    so the table compares them at one count, as the paper's curves do."""
+    previous = (0, 0.0)
+    for e, v in points:
+        if e >= x:
+            if e == previous[0]:
+                return v
+            return previous[1] + (v - previous[1]) * (x - previous[0]) / (e - previous[0])
+        previous = (e, v)
+    return previous[1]
 
 
 def coverage_at(points, x):
@@ -68,15 +84,18 @@ def profile(run_dir):
     """What a run's evaluations bought, from its grasps.csv (every grasp that reached the object):
     the rounded positions of its successes (protocol 11: numpy around(., 2), half to even), the
     number of successes, of rows and of distinct genomes among the rows."""
-    keys, successes, rows, genomes = set(), 0, 0, set()
+    keys, by_generation, successes, rows, genomes = set(), {}, 0, 0, set()
     with open(os.path.join(run_dir, "grasps.csv")) as f:
         for r in csv.DictReader(f):
             rows += 1
             genomes.add(tuple(v for k, v in r.items() if k.startswith("gene_")))
             if r["success"] == "1":
                 successes += 1
-                keys.add((round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100)))
-    return {"keys": keys, "successes": successes, "rows": rows, "distinct": len(genomes)}
+                key = (round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100))
+                keys.add(key)
+                by_generation.setdefault(int(r["generation"]), set()).add(key)
+    return {"keys": keys, "by_generation": by_generation, "successes": successes, "rows": rows,
+            "distinct": len(genomes)}
 
 
 def complete(run_dir, method, seed, budget):
@@ -212,16 +231,16 @@ def main():
                         with open(os.path.join(out, "grasps.csv")) as f:
                             nus.setdefault((hand, obj, label), []).extend(
                                 float(r["nu"]) for r in csv.DictReader(f) if r["success"] == "1" and r["nu"])
-                grid = sorted({e for p in points for e, _ in p})
+                grid = sorted({e for p in points for _, e, _ in p})
                 curve = []
                 for x in grid:
-                    values = [coverage_at(p, x) for p in points]
+                    values = [coverage_at([(e, v) for _, e, v in p], x) for p in points]
                     curve.append((x, statistics.mean(values), statistics.pstdev(values)))
                 curves[(hand, obj, label)] = curve
                 table.append({"hand": hand, "object": obj, "method": label, "cvg_mean": statistics.mean(finals),
                               "cvg_sd": statistics.pstdev(finals), "wall": statistics.mean(walls),
                               "evals_per_s": statistics.mean(rates), "seeds": seeds, "budget": budget_of(hand),
-                              "profiles": [profile(d) for d in dirs], "valid": valid})
+                              "profiles": [profile(d) for d in dirs], "valid": valid, "points": points})
                 pair_rows.append(table[-1])
                 heat = os.path.join(base, label, "seed0", "heatmap.png")
                 if os.path.isfile(heat):
@@ -231,9 +250,18 @@ def main():
             # A second yardstick: the pooled reference, S_G united with every success of every run of
             # this pair, so a method is not judged only against what me_scs / approach_me_scs found.
             pooled = reference_keys(reference).union(*[p["keys"] for row in pair_rows for p in row["profiles"]])
+            at = min(n for row in pair_rows for n in row["valid"])  # one evaluation count for every method
             for row in pair_rows:
-                profiles = row.pop("profiles")
-                values = [len(p["keys"] & pooled) / max(len(pooled), 1) for p in profiles]
+                profiles, points = row.pop("profiles"), row.pop("points")
+                values = [interpolate([(e, v) for _, e, v in p], at) for p in points]
+                row["cvg_mean"], row["cvg_sd"], row["at"] = statistics.mean(values), statistics.pstdev(values), at
+                values = []
+                for prof, pts in zip(profiles, points):
+                    found, curve = set(), []
+                    for generation, e, _ in pts:
+                        found |= prof["by_generation"].get(generation, set())
+                        curve.append((e, len(found) / max(len(pooled), 1)))
+                    values.append(interpolate(curve, at))
                 row["pooled_mean"], row["pooled_sd"] = statistics.mean(values), statistics.pstdev(values)
                 row["pooled_size"] = len(pooled)
                 # Per valid evaluation: successes, new successful positions; duplicates among the
@@ -331,13 +359,17 @@ def main():
         pass
     lines = ["# Results of the paper suite (`benchmarks/paper/paper_suite.py %s`)" % " ".join(sys.argv[1:]),
              "", "Machine: %s, %d cores; wall time of the suite %.0f s." % (cpu, os.cpu_count() or 1, time.time() - started),
-             "", "| hand | object | method | final cvg(G) (mean +- sd over seeds) | vs pooled S_G (size) | budget | "
-             "s per run | evals/s |",
+             "", "cvg(G) at one count of valid evaluations for every method of a hand and object (the "
+             "smallest count at which a run ended; between generations read linearly), against S_G and "
+             "against the pooled S_G (S_G united with every success of every run of that hand and object); "
+             "mean +- sd over seeds. s per run and evals/s (all evaluations, overlaps included) are for the "
+             "whole run.", "",
+             "| hand | object | method | cvg(G) | vs pooled S_G (size) | at valid evals | s per run | evals/s |",
              "|---|---|---|---|---|---|---|---|"]
     for row in table:
         lines.append("| %s | %s | %s | %.3f +- %.3f | %.3f +- %.3f (%d) | %d | %.0f | %.0f |" % (
             row["hand"], row["object"], row["method"], row["cvg_mean"], row["cvg_sd"], row["pooled_mean"],
-            row["pooled_sd"], row["pooled_size"], row["budget"], row["wall"], row["evals_per_s"]))
+            row["pooled_sd"], row["pooled_size"], row["at"], row["wall"], row["evals_per_s"]))
     lines += ["", "What the evaluations bought (means over seeds): successes per valid evaluation, distinct "
               "successful 1 cm positions per 1,000 valid evaluations, and the share of the grasps that "
               "reached the object that repeat an earlier genome.", "",
