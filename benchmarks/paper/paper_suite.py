@@ -173,6 +173,11 @@ def main():
 
     os.makedirs(args.out, exist_ok=True)
     started = time.time()
+    run_seconds = [0.0]  # the runs' own wall times (reference runs included), kept across --resume
+
+    def add_run_time(run_dir):
+        with open(os.path.join(run_dir, "summary.json")) as f:
+            run_seconds[0] += json.load(f)["wall_seconds"]
     table = []   # rows of the results table
     curves = {}  # (hand, object, method) -> [(x, mean, sd)]
     # nu of successful grasps per (hand, object, method); contact_rand, the same prior without
@@ -202,6 +207,7 @@ def main():
                         if code != 0:
                             sys.exit("reference run failed: see %s.log" % out)
                     ref_runs.append(out)
+                    add_run_time(out)
                 subprocess.check_call([args.qdgrasp, "reference", "--out", reference] + ref_runs,
                                       stdout=subprocess.DEVNULL)
             # 2. Every method, every seed.
@@ -224,6 +230,7 @@ def main():
                         summary = json.load(f)
                     finals.append(summary["coverage"] or 0.0)
                     walls.append(summary["wall_seconds"])
+                    run_seconds[0] += summary["wall_seconds"]
                     rates.append(summary["evaluations_all"] / max(summary["wall_seconds"], 1e-9))
                     valid.append(summary["evaluations"])
                     points.append(read_stats(out))
@@ -358,7 +365,9 @@ def main():
     except (OSError, StopIteration):
         pass
     lines = ["# Results of the paper suite (`benchmarks/paper/paper_suite.py %s`)" % " ".join(sys.argv[1:]),
-             "", "Machine: %s, %d cores; wall time of the suite %.0f s." % (cpu, os.cpu_count() or 1, time.time() - started),
+             "", "Machine: %s, %d cores; the runs took %.0f s (sum of their wall times, reference runs included; "
+                 "start-up, files and plots come on top); this invocation of the suite took %.0f s." % (
+                     cpu, os.cpu_count() or 1, run_seconds[0], time.time() - started),
              "", "cvg(G) at one count of valid evaluations for every method of a hand and object (the "
              "smallest count at which a run ended; between generations read linearly), against S_G and "
              "against the pooled S_G (S_G united with every success of every run of that hand and object); "
