@@ -5,12 +5,16 @@ For every (hand, object) it
   1. builds a reference set S_G the way the paper did (long runs of me_scs and approach_me_scs,
      merged with `qdgrasp reference`), or reuses one given with --reference-dir;
   2. runs every method for several seeds with `--reference`, so each run's stats.csv holds
-     cvg(G) after every generation;
+     cvg(G) after every generation; the random schemes with fresh genomes and / or with the
+     seed's loop (--random-baseline; `qdgrasp run --seed-random-baseline`);
   3. writes the curves of cvg(G) against valid evaluations (mean and spread over seeds; the
-     paper's Fig. 4 per hand, Fig. 5 the prior comparison), the nu histogram of successful
-     contact_me_scs and contact_cma_mae grasps (Fig. 6) and the per-method heat maps (Fig. 7);
-  4. writes results.md: final coverages, wall times, evaluations per second, the machine, and
-     the paper's four findings checked against the numbers.
+     paper's Fig. 4 per hand, Fig. 5 the prior comparison), the nu histograms of successful
+     contact_me_scs, contact_cma_mae and contact_rand grasps per hand (Fig. 6) and the
+     per-method heat maps (Fig. 7);
+  4. writes results.md: every method of a (hand, object) read at one count of valid
+     evaluations against S_G and a pooled S_G, wall times, evaluations per second, what the
+     evaluations bought, the machine, and the paper's four findings checked against the numbers
+     (--results publishes it with its figures, keeping the page's hand-written analysis).
 
 Presets: --quick (Panda and Allegro, two objects, 3 seeds, a reduced budget; about 20 minutes
 on 2 cores) and --paper (4 hands, the paper's objects that are available, 5 seeds, 100k
