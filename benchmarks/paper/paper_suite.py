@@ -16,8 +16,8 @@ For every (hand, object) it
      evaluations bought, the machine, and the paper's four findings checked against the numbers
      (--results publishes it with its figures, keeping the page's hand-written analysis).
 
-Presets: --quick (Panda and Allegro, two objects, 3 seeds, a reduced budget; about 20 minutes
-on 2 cores) and --paper (4 hands, the paper's objects that are available, 5 seeds, 100k
+Presets: --quick (Panda and Allegro, two objects, 3 seeds, a reduced budget; 24 minutes on 2
+cores with both random-baseline loops, about 21.5 with --random-baseline fresh) and --paper (4 hands, the paper's objects that are available, 5 seeds, 100k
 evaluations). Python 3 standard library and gnuplot only.
 """
 import argparse
@@ -141,7 +141,7 @@ def gnuplot(script, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     group = ap.add_mutually_exclusive_group()
-    group.add_argument("--quick", action="store_true", help="the 20-minute preset (default)")
+    group.add_argument("--quick", action="store_true", help="the small-machine preset, about 24 minutes on 2 cores (default)")
     group.add_argument("--paper", action="store_true", help="the paper's budgets")
     ap.add_argument("--qdgrasp", default="build/release/examples/qdgrasp", help="the qdgrasp program")
     ap.add_argument("--assets", default="../shared/assets")
