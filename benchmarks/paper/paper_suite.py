@@ -84,22 +84,27 @@ def coverage_at(points, x):
     return best
 
 
+def position_key(row):
+    """A CSV row's x, y, z rounded as protocol 11 does (numpy around(., 2): half to even)."""
+    return tuple(round(float(row[a]) * 100) for a in ("x", "y", "z"))
+
+
 def profile(run_dir):
-    """What a run's evaluations bought, from its grasps.csv (every grasp that reached the object):
-    the rounded positions of its successes (protocol 11: numpy around(., 2), half to even), the
-    number of successes, of rows and of distinct genomes among the rows."""
-    keys, by_generation, successes, rows, genomes = set(), {}, 0, 0, set()
+    """What a run's evaluations bought, from one read of its grasps.csv (every grasp that reached
+    the object): the rounded positions of its successes per generation, their nu, the number of
+    successes, of rows and of distinct genomes among the rows."""
+    by_generation, nus, successes, rows, genomes = {}, [], 0, 0, set()
     with open(os.path.join(run_dir, "grasps.csv")) as f:
         for r in csv.DictReader(f):
             rows += 1
             genomes.add(tuple(v for k, v in r.items() if k.startswith("gene_")))
             if r["success"] == "1":
                 successes += 1
-                key = (round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100))
-                keys.add(key)
-                by_generation.setdefault(int(r["generation"]), set()).add(key)
-    return {"keys": keys, "by_generation": by_generation, "successes": successes, "rows": rows,
-            "distinct": len(genomes)}
+                by_generation.setdefault(int(r["generation"]), set()).add(position_key(r))
+                if r["nu"]:
+                    nus.append(float(r["nu"]))
+    return {"keys": set().union(*by_generation.values()), "by_generation": by_generation, "nus": nus,
+            "successes": successes, "rows": rows, "distinct": len(genomes)}
 
 
 def complete(run_dir, method, seed, budget):
@@ -115,8 +120,7 @@ def complete(run_dir, method, seed, budget):
 
 def reference_keys(path):
     with open(path) as f:
-        return {(round(float(r["x"]) * 100), round(float(r["y"]) * 100), round(float(r["z"]) * 100))
-                for r in csv.DictReader(f)}
+        return {position_key(r) for r in csv.DictReader(f)}
 
 
 def variants(method, mode):
@@ -219,11 +223,10 @@ def main():
                        for v in variants(m, args.random_baseline or preset["random_baseline"])]
             pair_rows = []
             for label, method, flags in methods:
-                finals, walls, rates, points, dirs, valid = [], [], [], [], [], []
+                finals, walls, rates, points, profiles, valid = [], [], [], [], [], []
                 for seed in range(seeds):
                     out = os.path.join(base, label, "seed%d" % seed)
                     os.makedirs(os.path.dirname(out), exist_ok=True)
-                    dirs.append(out)
                     if not (args.resume and complete(out, method, seed, budget_of(hand))):
                         code = run(common + flags + ["--method", method, "--seed", str(seed), "--out", out,
                                                      "--budget", str(budget_of(hand)), "--reference", reference],
@@ -238,10 +241,9 @@ def main():
                     rates.append(summary["evaluations_all"] / max(summary["wall_seconds"], 1e-9))
                     valid.append(summary["evaluations"])
                     points.append(read_stats(out))
+                    profiles.append(profile(out))
                     if label in NU_METHODS:
-                        with open(os.path.join(out, "grasps.csv")) as f:
-                            nus.setdefault((hand, obj, label), []).extend(
-                                float(r["nu"]) for r in csv.DictReader(f) if r["success"] == "1" and r["nu"])
+                        nus.setdefault((hand, obj, label), []).extend(profiles[-1]["nus"])
                 grid = sorted({e for p in points for _, e, _ in p})
                 curve = []
                 for x in grid:
@@ -251,7 +253,7 @@ def main():
                 table.append({"hand": hand, "object": obj, "method": label, "cvg_mean": statistics.mean(finals),
                               "cvg_sd": statistics.pstdev(finals), "wall": statistics.mean(walls),
                               "evals_per_s": statistics.mean(rates), "seeds": seeds, "budget": budget_of(hand),
-                              "profiles": [profile(d) for d in dirs], "valid": valid, "points": points})
+                              "profiles": profiles, "valid": valid, "points": points})
                 pair_rows.append(table[-1])
                 heat = os.path.join(base, label, "seed0", "heatmap.png")
                 if os.path.isfile(heat):

@@ -121,11 +121,6 @@ struct GraspSearch::Impl {
   IterationStats stats;
   std::chrono::steady_clock::time_point start;
   GraspArchive outcome;  // protocol 10.5 / 11: success-first grid of everything evaluated
-  // The seed's random-baseline loop re-evaluates members of one population; the simulation is
-  // deterministic (a clean state per evaluation), so a repeated genome takes its first result
-  // instead of being simulated again. Active only in that loop, cleared with each population.
-  std::map<std::vector<double>, eval::EvaluationResult> repeats;
-  bool reuse_repeats = false;
 
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
        std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
@@ -142,8 +137,15 @@ struct GraspSearch::Impl {
     return GraspArchive(cells(), dim, {}, SuccessRule(IsSuccess{}, coin));
   }
 
-  /// Maps and evaluates the columns of `genomes` (ids assigned in column order).
-  std::vector<GraspRecord> evaluate(const Eigen::Ref<const qd::Matrix>& genomes, std::size_t generation) {
+  /// Results of the genomes of one population. The seed's random-baseline loop evaluates its
+  /// members again and again; the simulation is deterministic (a clean state per evaluation), so
+  /// a repeat takes its first result instead of a second simulation.
+  using Repeats = std::map<std::vector<double>, eval::EvaluationResult>;
+
+  /// Maps and evaluates the columns of `genomes` (ids assigned in column order); with `repeats`,
+  /// a genome already in it is not simulated again and a new one is added.
+  std::vector<GraspRecord> evaluate(const Eigen::Ref<const qd::Matrix>& genomes, std::size_t generation,
+                                    Repeats* repeats = nullptr) {
     const auto n = std::size_t(genomes.cols());
     std::vector<eval::EvaluationRequest> requests;
     std::vector<std::size_t> simulated;  // records whose request is in `requests`
@@ -155,8 +157,8 @@ struct GraspSearch::Impl {
       records[i].genome = genomes.col(Eigen::Index(i));
       eval::EvaluationRequest request{prior->map(records[i].genome, scene, *gripper), records[i].id};
       if (const auto* g = std::get_if<prior::Grasp>(&request.grasp)) records[i].grasp = *g;
-      const auto found = reuse_repeats ? repeats.find(key(records[i].genome)) : repeats.end();
-      if (found != repeats.end()) {
+      const auto found = repeats ? repeats->find(key(records[i].genome)) : Repeats::iterator{};
+      if (repeats && found != repeats->end()) {
         records[i].result = found->second;
       } else {
         requests.push_back(std::move(request));
@@ -167,16 +169,16 @@ struct GraspSearch::Impl {
     for (std::size_t k = 0; k < simulated.size(); ++k) {
       GraspRecord& r = records[simulated[k]];
       r.result = std::move(results[k]);
-      if (reuse_repeats) repeats.emplace(key(r.genome), r.result);
+      if (repeats) repeats->emplace(key(r.genome), r.result);
     }
     stats.evaluations_all += n;
     return records;
   }
 
   /// Asks `ask(out, valid_in_last_round)` for batches until `batch_size` valid grasps are
-  /// collected (protocol 10.4); the first round is told `batch_size`.
+  /// collected (protocol 10.4); the first round is told `batch_size`. `repeats`: see evaluate().
   template <typename Ask>
-  std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation) {
+  std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation, Repeats* repeats = nullptr) {
     std::vector<GraspRecord> valid;
     qd::Matrix genomes(dim, Eigen::Index(config.batch_size));
     std::size_t valid_in_last_round = config.batch_size;
@@ -186,7 +188,7 @@ struct GraspSearch::Impl {
                            " (the prior rarely gives a pose that does not overlap the object)");
       ask(genomes, valid_in_last_round);
       valid_in_last_round = 0;
-      for (auto& r : evaluate(genomes, generation)) {
+      for (auto& r : evaluate(genomes, generation, repeats)) {
         if (r.result.is_valid) ++valid_in_last_round;
         if (r.result.is_valid && valid.size() < config.batch_size) valid.push_back(std::move(r));
         else if (r.result.is_valid) break;
@@ -255,6 +257,7 @@ struct GraspSearch::Impl {
     // is the valid initial batch for generation 1, then a fresh uniform batch per generation.
     qd::Matrix population(dim, Eigen::Index(config.batch_size));
     Rng shuffle = Rng::stream(config.seed, "random-baseline-permutation");
+    Repeats repeats;  // of the current population
     const auto permuted = [&](qd::Matrix& out) {
       std::vector<Eigen::Index> order(std::size_t(population.cols()));
       for (std::size_t i = 0; i < order.size(); ++i) order[i] = Eigen::Index(i);
@@ -270,8 +273,6 @@ struct GraspSearch::Impl {
     bool go_on = true;
     while (go_on) {
       const bool seed_loop = config.seed_random_baseline && stats.generation > 0 && population.cols() > 0;
-      reuse_repeats = seed_loop;
-      if (stats.generation == 1) repeats.clear();
       if (seed_loop && stats.generation > 1) fresh_population();
       auto batch = valid_batch(
           [&](qd::Matrix& out, std::size_t valid_in_last_round) {
@@ -281,7 +282,7 @@ struct GraspSearch::Impl {
             if (valid_in_last_round == 0) fresh_population();
             permuted(out);
           },
-          stats.generation);
+          stats.generation, seed_loop ? &repeats : nullptr);
       if (config.seed_random_baseline && stats.generation == 0) {
         population.resize(dim, Eigen::Index(batch.size()));
         for (std::size_t j = 0; j < batch.size(); ++j) population.col(Eigen::Index(j)) = batch[j].genome;
