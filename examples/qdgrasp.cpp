@@ -242,6 +242,7 @@ int evaluate(const EvaluateOptions& o) {
   nlohmann::json shakes = nlohmann::json::array();
   for (const auto& s : r.shakes) {
     shakes.push_back({{"name", s.name}, {"survived", s.survived}, {"targets_done", s.targets_done}, {"steps", s.steps},
+                      {"joint_after_target", s.joint_after_target}, {"joint_peak", s.joint_peak},
                       {"object_slip_m", s.object_in_hand.translation}, {"object_slip_rad", s.object_in_hand.rotation}});
   }
   const auto vec = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };

@@ -5,6 +5,8 @@
 
 #include "eval_test_support.hpp"
 
+#include <array>
+#include <filesystem>
 #include <numbers>
 
 #include "../geometry/test_support.hpp"
@@ -37,6 +39,16 @@ std::shared_ptr<const gripper::Gripper> builtin_parallel() {
 }
 std::shared_ptr<const geometry::ObjectModel> builtin(const std::string& name) {
   return std::make_shared<const geometry::ObjectModel>(geometry::builtin_object(name));
+}
+
+// A preset hand and a shared object from ../shared/assets (the caller has checked they exist).
+std::shared_ptr<const gripper::Gripper> shared_hand(const std::filesystem::path& assets, const std::string& preset) {
+  return std::make_shared<const gripper::Gripper>(
+      gripper::load_gripper_preset(preset, {.assets_dir = assets.string(), .load_visual = false}));
+}
+std::shared_ptr<const geometry::ObjectModel> shared_object(const std::filesystem::path& assets, const std::string& name) {
+  return std::make_shared<const geometry::ObjectModel>(
+      geometry::load_object((assets / "objects" / name / (name + ".urdf")).string()));
 }
 
 // The centred grasp of the box from above: open fingers straddle its 70 mm sides.
@@ -321,11 +333,7 @@ TEST_CASE("Bullet inertias follow pybullet's rule (protocol 2, 3.3, 7.1)", "[eva
     WARN("shared assets not found (set QDGRASP_ASSETS): inertia check skipped");
     return;
   }
-  const auto panda = std::make_shared<const gripper::Gripper>(
-      gripper::load_gripper_preset("panda_2f", {.assets_dir = assets->string(), .load_visual = false}));
-  const auto bowl = std::make_shared<const geometry::ObjectModel>(
-      geometry::load_object((*assets / "objects/bowl/bowl.urdf").string()));
-  const eval::BulletEvaluator evaluator(panda, bowl);
+  const eval::BulletEvaluator evaluator(shared_hand(*assets, "panda_2f"), shared_object(*assets, "bowl"));
   const auto near = [](const Vector3& got, const Vector3& want) {
     INFO("got " << got.transpose() << ", protocol " << want.transpose());
     CHECK(((got - want).array().abs() <= 0.05 * want.array().abs() + 1e-7).all());
@@ -342,10 +350,8 @@ TEST_CASE("Barrett spread genes set the spread joints (protocol 7.3)", "[eval][b
     WARN("shared assets not found (set QDGRASP_ASSETS): Barrett check skipped");
     return;
   }
-  const auto bh = std::make_shared<const gripper::Gripper>(
-      gripper::load_gripper_preset("bh280", {.assets_dir = assets->string(), .load_visual = false}));
-  const auto ball = std::make_shared<const geometry::ObjectModel>(
-      geometry::load_object((*assets / "objects/tennis_ball/tennis_ball.urdf").string()));
+  const auto bh = shared_hand(*assets, "bh280");
+  const auto ball = shared_object(*assets, "tennis_ball");
   const eval::BulletEvaluator evaluator(bh, ball);
   const prior::PriorScene scene(ball, 1);
   const prior::RawPrior raw;
@@ -364,4 +370,89 @@ TEST_CASE("Barrett spread genes set the spread joints (protocol 7.3)", "[eval][b
   CHECK(r.joints_after[j21] == Approx(0.25 * 3.1416).margin(0.02));
   // The flexion joints closed (lower = closed for this hand: no limit constraint, protocol 2).
   CHECK(r.joints_after[bh->hand.q_index("bh_j12_joint")] > 1.0);
+}
+
+// Issue 12: the mount chain's links had no collider, so Bullet never solved their motors and
+// neither shake moved the hand (every grasp that was touched after closing scored 2). These
+// tests fail on that code: they check the hand's trajectory, not only survival.
+TEST_CASE("The shakes move the hand base through their targets", "[eval][bullet][shake]") {
+  const eval::BulletEvaluator evaluator(builtin_parallel(), builtin("box"));
+  const auto r = evaluator.evaluate(request(grasp_at(kCentred)));
+  REQUIRE(r.status == eval::Status::Grasped);
+  REQUIRE(r.shakes.size() == 2);
+  const auto& z = r.shakes[0];
+  const auto& rx = r.shakes[1];
+  REQUIRE(z.joint_after_target.size() == 3);
+  REQUIRE(rx.joint_after_target.size() == 3);
+  INFO("translation " << z.joint_after_target[0] << ", " << z.joint_after_target[1] << ", " << z.joint_after_target[2]
+                      << "; rotation " << rx.joint_after_target[0] << ", " << rx.joint_after_target[1] << ", "
+                      << rx.joint_after_target[2]);
+  // Towards +0.2 m, then back down towards -0.2 m, then home: 68 steps are not enough to arrive
+  // everywhere (pybullet's Panda reaches 0.173, 0.129, -0.003), but the hand must travel.
+  CHECK(z.joint_after_target[0] > 0.1);
+  CHECK(z.joint_after_target[1] < z.joint_after_target[0] - 0.02);
+  CHECK(std::abs(z.joint_after_target[2]) < 0.05);
+  CHECK(z.joint_peak > 0.1);
+  // +-pi/4 about the base x axis, then home.
+  CHECK(rx.joint_after_target[0] > 0.5);
+  CHECK(rx.joint_after_target[1] < -0.5);
+  CHECK(std::abs(rx.joint_after_target[2]) < 0.1);
+}
+
+TEST_CASE("A violent shake loses a grasp that the protocol's shake keeps", "[eval][bullet][shake]") {
+  const eval::BulletEvaluator protocol(builtin_parallel(), builtin("box"));
+  eval::BulletOptions violent;
+  violent.shakes = {eval::ShakeSpec{"translation", 2, 3.0, 2.82, 64.0, 50.0, 2000.0},
+                    eval::ShakeSpec{"rotation", 3, 3.0, 0.5, 1.0, 50.0, 5000.0}};
+  const eval::BulletEvaluator shaker(builtin_parallel(), builtin("box"), violent);
+  const auto kept = protocol.evaluate(request(grasp_at(kCentred)));
+  const auto lost = shaker.evaluate(request(grasp_at(kCentred)));
+  CHECK(kept.fitness == 2);
+  REQUIRE(lost.status == eval::Status::Grasped);
+  CHECK(lost.fitness < 2);
+  REQUIRE(lost.shakes.size() == 2);
+  CHECK(lost.shakes[0].joint_peak > 1.0);  // the hand really went far
+  // Closing is the same in both: the shakes alone make the difference.
+  CHECK(kept.joints_after == lost.joints_after);
+}
+
+TEST_CASE("Shake trajectories and verdicts match the seed's pybullet (Panda / bowl)", "[eval][bullet][shake][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): pybullet shake comparison skipped");
+    return;
+  }
+  const eval::BulletEvaluator evaluator(shared_hand(*assets, "panda_2f"), shared_object(*assets, "bowl"));
+  // Two poses (COM frame, x y z qx qy qz qw) and what ../shared/seed-oracle (--fresh) recorded:
+  // the mount joint values after each 68-step block, the verdict of each shake.
+  struct Case {
+    std::array<double, 7> pose;
+    int fitness;
+    std::array<double, 3> z, rx;
+    // Blocks the seed's rotation shake ran before contact was lost (3: all). On the second pose
+    // ours loses contact one block later (after returning to 0): same verdict.
+    std::size_t rx_blocks;
+  };
+  const Case cases[] = {
+      {{-0.13936938384593334, -0.002899044857943095, 0.07909538881597017, 0.7995978807324845, 0.4535925020458697,
+        0.38702662602230453, 0.07146650939900637},
+       2, {0.17260, 0.12910, -0.00325}, {0.76148, -0.72397, -0.02206}, 3},
+      {{0.04236591938925631, -0.05275421739479861, 0.12885568152015184, 0.09998229109404183, -0.9929620942980322,
+        0.05814149568245208, 0.025483077417370895},
+       1, {0.17260, 0.12909, -0.00327}, {0.76155, -0.72406, 0.0}, 2},
+  };
+  for (const Case& c : cases) {
+    const Isometry3 p = pose(Vector3(c.pose[0], c.pose[1], c.pose[2]),
+                             Eigen::Quaterniond(c.pose[6], c.pose[3], c.pose[4], c.pose[5]).normalized().toRotationMatrix());
+    const auto r = evaluator.evaluate(request(grasp_at(p)));
+    REQUIRE(r.status == eval::Status::Grasped);
+    CHECK(r.fitness == c.fitness);
+    REQUIRE(r.shakes.size() == 2);
+    REQUIRE(r.shakes[0].joint_after_target.size() == 3);
+    for (int k = 0; k < 3; ++k) CHECK(r.shakes[0].joint_after_target[std::size_t(k)] == Approx(c.z[std::size_t(k)]).margin(2e-3));
+    REQUIRE(r.shakes[1].joint_after_target.size() >= c.rx_blocks);
+    for (std::size_t k = 0; k < c.rx_blocks; ++k) {
+      CHECK(r.shakes[1].joint_after_target[k] == Approx(c.rx[k]).margin(5e-3));
+    }
+  }
 }

@@ -51,6 +51,12 @@ struct ShakeResult {
   bool survived = false;   // the hand still touched the object after every target block
   int targets_done = 0;    // target blocks run before contact was lost (or all of them)
   int steps = 0;
+  /// The shaken mount joint's value (m or rad, relative to the grasp pose) at the end of each
+  /// target block that ran: the hand's trajectory, to check that the shake really moves it
+  /// towards +a, -a and 0 (protocol 8.1 step 8).
+  std::vector<double> joint_after_target;
+  /// The largest |value| the shaken joint reached during the shake (sampled every step).
+  double joint_peak = 0.0;
   /// Object pose change relative to the hand base over the shake (slip in the hand).
   Displacement object_in_hand;
 };

@@ -436,12 +436,14 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
     const LinkData& parent = l.parent < 0 ? s.root : s.links[std::size_t(l.parent)];
     btCompoundShape* compound = make_compound(l.shapes, l.inertial, kUrdfMargin);
     const btVector3 inertia = pybullet_inertia(*compound, l.mass, l.has_inertial);
-    if (l.shapes.empty()) {
-      delete_compound(compound);  // pybullet's empty compound collides with nothing
-    } else {
-      link_compounds[std::size_t(i)] = compound;
-      compounds.push_back(compound);
-    }
+    // Every link gets a collider, an empty compound where the URDF has no shape, as pybullet
+    // gives it (URDF2Bullet). An empty compound touches nothing, but it carries the island tag
+    // through which Bullet solves the link's joint motor: a motor whose link and parent link both
+    // lack a collider has island id -1, and with islands split (the default) it is never solved.
+    // Without these colliders the shapeless mount chain ignored its motors, so neither shake
+    // moved the hand and the hold during closing did not act (issue 12).
+    link_compounds[std::size_t(i)] = compound;
+    compounds.push_back(compound);
     const Isometry3 in_a = parent.inertial.inverse() * l.joint_origin;  // joint frame in parent COM
     const Isometry3 in_b = l.inertial.inverse();                         // link frame in link COM
     const btQuaternion rot_parent_to_this = bt(Eigen::Quaterniond(in_b.rotation() * in_a.rotation().transpose()));
@@ -820,8 +822,10 @@ void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t
                          shake.force);
       for (int i = 0; i < opt.steps_per_target; ++i) {
         if (!step(w, t)) return;
+        r.joint_peak = std::max(r.joint_peak, std::abs(double(w.hand->getJointPos(shake.mount_joint))));
       }
       ++r.targets_done;
+      r.joint_after_target.push_back(double(w.hand->getJointPos(shake.mount_joint)));
       if (!w.contacts().hand) {
         r.survived = false;
         break;
