@@ -41,6 +41,12 @@ target_include_directories(qdgrasp_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(qdgrasp_core INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+# No fused multiply-add contraction of a * b + c (GCC contracts by default once -march allows
+# FMA): results stay the same with and without QDGRASP_NATIVE_ARCH, and where fidelity needs the
+# seed's own rounding (numpy evaluates without FMA: the normal rule's near-ties between coplanar
+# V-HACD faces, prior/prior.hpp) it is reproduced to the bit. Travels with qdgrasp::core, as the
+# header-only parts compile in every consumer.
+target_compile_options(qdgrasp_core INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 if(QDGRASP_NATIVE_ARCH)
   # Eigen sizes its alignment (fixed-size members, heap blocks) by the SIMD width of the
   # compiling flags, so every translation unit that sees qdgrasp types must use the same -march:

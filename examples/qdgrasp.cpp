@@ -1,6 +1,6 @@
 // qdgrasp: the command-line program, thin over the library.
 //   qdgrasp run       a grasp-search run: writes grasps.csv, stats.csv, summary.json, config.yaml
-//   qdgrasp evaluate  one grasp, its full outcome
+//   qdgrasp evaluate  one grasp, its full outcome; or a table of poses / genomes -> a table of outcomes
 //   qdgrasp list      hands, objects, methods
 // Every error names the flag or field and the value, and exits with status 2.
 #include <CLI/CLI.hpp>
@@ -22,6 +22,7 @@
 #include "qdgrasp/io/coverage.hpp"
 #include "qdgrasp/io/plots.hpp"
 #include "qdgrasp/io/scene.hpp"
+#include "qdgrasp/io/evaluation_table.hpp"
 #include "qdgrasp/io/export.hpp"
 #include "qdgrasp/io/run_config.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
@@ -99,6 +100,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
   rc.validate();
   const Scene scene = load_scene(rc.hand, rc.object, rc.assets);
   pipeline::SearchConfig config = rc.search;
+  config.scene = rc.scene_options();
+  const geometry::Frame reference_frame = io::parse_frame(rc.reference_frame, "reference_frame");
   if (config.threads == 0) config.threads = std::max(1u, std::thread::hardware_concurrency());
   eval::BulletOptions physics = rc.physics;
   physics.seed = config.seed;
@@ -145,7 +148,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
     io::write_acronym(dir / "grasps.h5", dataset, *scene.hand, *scene.object, h5info);
     for (const auto& r : records) {
       if (!r.result.success) continue;
-      const auto p = scene.object->convert_point(r.result.base_pose.translation(), geometry::Frame::Com, geometry::Frame::Mesh);
+      const auto p = scene.object->convert_point(r.result.base_pose.translation(), geometry::Frame::Com, reference_frame);
       found.add(io::position_key(p.x(), p.y(), p.z()), r.result.fitness);
     }
     stats << s.generation << ',' << s.evaluations << ',' << s.evaluations_all << ',' << s.wall_seconds << ','
@@ -217,18 +220,63 @@ struct EvaluateOptions {
   int synergy = 0;
   std::vector<double> init_joints;
   bool json = false;
+  // Batch form: a table of poses or genomes in, a table of outcomes out (io/evaluation_table.hpp).
+  std::string poses, genomes, out;
+  std::string method = "contact_me_scs";
+  unsigned threads = 0;
+  std::uint64_t seed = 0;
+  io::RunConfig scene;  // finder_box, contact_normals, contact_points for --genomes
 };
+
+int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
+  QDGRASP_THROW_UNLESS(!o.out.empty(), "--out: the batch form (--poses / --genomes) writes a table, give its path");
+  const geometry::Frame frame = io::parse_frame(o.frame, "--frame");
+  std::vector<io::EvaluationInput> inputs;
+  if (!o.poses.empty()) {
+    inputs = io::read_pose_table(o.poses, *scene.hand, *scene.object, frame);
+  } else {
+    const pipeline::Method method = pipeline::parse_method(o.method);
+    const auto prior = pipeline::make_prior(method.prior);
+    const prior::PriorScene prior_scene(scene.object, o.seed, o.scene.scene_options());
+    inputs = io::read_genome_table(o.genomes, prior->genome_size(*scene.hand));
+    for (auto& in : inputs) in.grasp = prior->map(in.genome, prior_scene, *scene.hand);
+  }
+  std::vector<eval::EvaluationRequest> requests;
+  requests.reserve(inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i) requests.push_back({inputs[i].grasp, i});
+  eval::BulletOptions physics;
+  physics.seed = o.seed;
+  const eval::BulletEvaluator evaluator(scene.hand, scene.object, physics);
+  const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
+  const auto start = std::chrono::steady_clock::now();
+  const auto results = evaluator.evaluate_batch(requests, threads);
+  const double wall = eval::seconds_since(start);
+  io::write_evaluation_table(o.out, inputs, results, *scene.hand, *scene.object, frame, physics.shakes);
+  std::size_t counts[5] = {};
+  std::size_t robust = 0;
+  for (const auto& r : results) {
+    ++counts[int(r.status)];
+    robust += r.success && r.fitness == int(physics.shakes.size()) ? 1 : 0;
+  }
+  std::printf("%zu evaluated in %.1f s (%.1f / s, %u threads): invalid pose %zu, overlap %zu, no contact %zu, grasped %zu "
+              "(robust %zu), physics failure %zu; table in %s\n",
+              results.size(), wall, wall > 0 ? double(results.size()) / wall : 0.0, threads, counts[0], counts[1],
+              counts[2], counts[3], robust, counts[4], o.out.c_str());
+  return 0;
+}
 
 int evaluate(const EvaluateOptions& o) {
   const Scene scene = load_scene(o.hand, o.object, o.assets);
-  QDGRASP_THROW_UNLESS(o.pose.size() == 7, "--pose: needs x y z qx qy qz qw, got ", o.pose.size(), " values");
+  if (!o.poses.empty() || !o.genomes.empty()) return evaluate_batch(o, scene);
+  QDGRASP_THROW_UNLESS(o.pose.size() == 7, "--pose: needs x y z qx qy qz qw, got ", o.pose.size(), " values (or give "
+                       "--poses / --genomes FILE for a batch)");
   const Eigen::Quaterniond q(o.pose[6], o.pose[3], o.pose[4], o.pose[5]);
   QDGRASP_THROW_UNLESS(std::abs(q.norm() - 1.0) < 1e-3, "--pose: quaternion (", o.pose[3], ", ", o.pose[4], ", ",
                        o.pose[5], ", ", o.pose[6], ") is not unit length");
   geometry::Isometry3 pose = geometry::Isometry3::Identity();
   pose.linear() = q.normalized().toRotationMatrix();
   pose.translation() = Eigen::Vector3d(o.pose[0], o.pose[1], o.pose[2]);
-  if (o.frame == "mesh") pose = scene.object->convert(pose, geometry::Frame::Mesh, geometry::Frame::Com);
+  pose = scene.object->convert(pose, io::parse_frame(o.frame, "--frame"), geometry::Frame::Com);
   prior::Grasp grasp;
   grasp.base_pose = pose;
   grasp.synergy = o.synergy;
@@ -267,9 +315,10 @@ int evaluate(const EvaluateOptions& o) {
   return 0;
 }
 
-int coverage(const std::string& run_dir, const std::string& reference_csv) {
-  const io::Coverage c = io::coverage(io::successful_positions(run_dir), io::read_reference(reference_csv));
-  const nlohmann::json out = {{"run", run_dir},           {"reference", reference_csv},
+int coverage(const std::string& run_dir, const std::string& reference_csv, const std::string& frame) {
+  const io::Coverage c = io::coverage(io::successful_positions(run_dir, io::parse_frame(frame, "--reference-frame")),
+                                      io::read_reference(reference_csv));
+  const nlohmann::json out = {{"run", run_dir},           {"reference", reference_csv}, {"frame", frame},
                               {"reference_size", c.reference_size}, {"covered", c.covered},
                               {"cvg", c.cvg()},           {"reference_robust", c.reference_robust},
                               {"covered_robust", c.covered_robust}, {"robust_cvg", c.robust_cvg()}};
@@ -277,9 +326,9 @@ int coverage(const std::string& run_dir, const std::string& reference_csv) {
   return 0;
 }
 
-int reference(const std::string& out_csv, const std::vector<std::string>& runs) {
+int reference(const std::string& out_csv, const std::vector<std::string>& runs, const std::string& frame) {
   io::ReferenceSet merged;
-  for (const auto& run : runs) merged.merge(io::successful_positions(run));
+  for (const auto& run : runs) merged.merge(io::successful_positions(run, io::parse_frame(frame, "--frame")));
   io::write_reference(out_csv, merged);
   std::printf("%zu unique successful positions from %zu runs written to %s\n", merged.size(), runs.size(), out_csv.c_str());
   return 0;
@@ -353,18 +402,35 @@ int main(int argc, char** argv) {
   auto* o_batch = run_cmd->add_option("--batch", rc.search.batch_size, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
   auto* o_reference = run_cmd->add_option("--reference", rc.reference, "reference set (x,y,z,fitness CSV): coverage per generation")
       ->check(CLI::ExistingFile);
+  auto* o_reference_frame = run_cmd->add_option("--reference-frame", rc.reference_frame,
+                                                "frame of --reference: mesh, or com (the seed's published S_G)")
+      ->check(CLI::IsMember({"mesh", "com"}))->capture_default_str();
+  const auto add_scene_options = [](CLI::App* cmd, io::RunConfig& c) {
+    return std::array<CLI::Option*, 3>{
+        cmd->add_option("--finder-box", c.finder_box, "contact-point-finder box: seed (the seed's, protocol 4.2) or object")
+            ->check(CLI::IsMember({"seed", "object"}))->capture_default_str(),
+        cmd->add_option("--contact-normals", c.contact_normals, "S_c normals: seed (nearest collision triangle) or surface")
+            ->check(CLI::IsMember({"seed", "surface"}))->capture_default_str(),
+        cmd->add_option("--contact-points", c.contact_points, "the seed's S_c and box: a seed-oracle --dump-scene JSON")
+            ->check(CLI::ExistingFile)};
+  };
+  const auto o_scene = add_scene_options(run_cmd, rc);
   auto* o_seed_loop = run_cmd->add_flag("--seed-random-baseline", rc.search.seed_random_baseline,
                                        "random baselines as the seed looped (generation 1 repeated, invalids replaced by duplicates)");
 
-  std::string cov_run, cov_reference;
+  std::string cov_run, cov_reference, cov_frame = "mesh";
   CLI::App* cov_cmd = app.add_subcommand("coverage", "cvg(G) of a run against a reference set");
   cov_cmd->add_option("--run", cov_run, "run folder")->required()->check(CLI::ExistingDirectory);
   cov_cmd->add_option("--reference", cov_reference, "reference CSV")->required()->check(CLI::ExistingFile);
+  cov_cmd->add_option("--reference-frame", cov_frame, "frame of the reference: mesh, or com (the seed's published S_G)")
+      ->check(CLI::IsMember({"mesh", "com"}))->capture_default_str();
 
-  std::string ref_out;
+  std::string ref_out, ref_frame = "mesh";
   std::vector<std::string> ref_runs;
   CLI::App* ref_cmd = app.add_subcommand("reference", "merge runs into a reference set S_G");
   ref_cmd->add_option("--out", ref_out, "reference CSV to write")->required();
+  ref_cmd->add_option("--frame", ref_frame, "frame of the positions written: mesh or com")
+      ->check(CLI::IsMember({"mesh", "com"}))->capture_default_str();
   ref_cmd->add_option("runs", ref_runs, "run folders")->required()->check(CLI::ExistingDirectory);
 
   EvaluateOptions eo;
@@ -372,7 +438,18 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--hand", eo.hand, "hand")->capture_default_str();
   eval_cmd->add_option("--object", eo.object, "object")->capture_default_str();
   eval_cmd->add_option("--assets", eo.assets, "assets folder")->capture_default_str();
-  eval_cmd->add_option("--pose", eo.pose, "x y z qx qy qz qw of the hand base")->required()->expected(7);
+  auto* o_pose = eval_cmd->add_option("--pose", eo.pose, "x y z qx qy qz qw of the hand base")->expected(7);
+  auto* o_poses = eval_cmd->add_option("--poses", eo.poses, "batch: a CSV of poses (id, x..qw, synergy, <joint>_init)")
+      ->check(CLI::ExistingFile);
+  auto* o_genomes = eval_cmd->add_option("--genomes", eo.genomes, "batch: a CSV of genomes (id, g0..), mapped by --method's prior")
+      ->check(CLI::ExistingFile);
+  o_pose->excludes(o_poses)->excludes(o_genomes);
+  o_poses->excludes(o_genomes);
+  eval_cmd->add_option("--out", eo.out, "batch: the outcome table to write (columns line up with the seed oracle's)");
+  eval_cmd->add_option("--method", eo.method, "batch --genomes: the method whose prior maps them")->capture_default_str();
+  eval_cmd->add_option("--threads", eo.threads, "batch: evaluation threads (0 = all cores)")->capture_default_str();
+  eval_cmd->add_option("--seed", eo.seed, "seed of the drawn S_c and of domain randomisation")->capture_default_str();
+  add_scene_options(eval_cmd, eo.scene);
   eval_cmd->add_option("--frame", eo.frame, "frame of --pose")->check(CLI::IsMember({"mesh", "com"}))->capture_default_str();
   eval_cmd->add_option("--synergy", eo.synergy, "synergy index")->capture_default_str();
   eval_cmd->add_option("--init-joints", eo.init_joints, "start values of the gene joints (Barrett spread)");
@@ -406,6 +483,10 @@ int main(int argc, char** argv) {
         if (o_batch->count()) file.search.batch_size = rc.search.batch_size;
         if (o_reference->count()) file.reference = rc.reference;
         if (o_seed_loop->count()) file.search.seed_random_baseline = rc.search.seed_random_baseline;
+        if (o_reference_frame->count()) file.reference_frame = rc.reference_frame;
+        if (o_scene[0]->count()) file.finder_box = rc.finder_box;
+        if (o_scene[1]->count()) file.contact_normals = rc.contact_normals;
+        if (o_scene[2]->count()) file.contact_points = rc.contact_points;
         rc = file;
       } else {
         rc.search.method = pipeline::parse_method(method);
@@ -414,8 +495,8 @@ int main(int argc, char** argv) {
     }
     if (*eval_cmd) return evaluate(eo);
     if (*list_cmd) return list(list_assets);
-    if (*cov_cmd) return coverage(cov_run, cov_reference);
-    if (*ref_cmd) return reference(ref_out, ref_runs);
+    if (*cov_cmd) return coverage(cov_run, cov_reference, cov_frame);
+    if (*ref_cmd) return reference(ref_out, ref_runs, ref_frame);
     if (*export_cmd) return export_run(export_dir, export_format, export_out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qdgrasp: %s\n", e.what());

@@ -27,9 +27,16 @@ void ReferenceSet::merge(const ReferenceSet& other) {
   for (const auto& [key, fitness] : other.best_fitness) add(key, fitness);
 }
 
-ReferenceSet successful_positions(const std::filesystem::path& run_dir) {
+geometry::Frame parse_frame(const std::string& text, const std::string& what) {
+  QDGRASP_THROW_UNLESS(text == "mesh" || text == "com", what, ": must be mesh or com, got '", text, "'");
+  return text == "mesh" ? geometry::Frame::Mesh : geometry::Frame::Com;
+}
+
+ReferenceSet successful_positions(const std::filesystem::path& run_dir, geometry::Frame frame) {
   ReferenceSet out;
-  detail::read_csv(run_dir / "grasps.csv", {"success", "fitness", "x", "y", "z"}, [&](const std::vector<double>& v, std::size_t) {
+  const bool com = frame == geometry::Frame::Com;
+  detail::read_csv(run_dir / "grasps.csv", {"success", "fitness", com ? "com_x" : "x", com ? "com_y" : "y", com ? "com_z" : "z"},
+                   [&](const std::vector<double>& v, std::size_t) {
     if (v[0] > 0.5) out.add(position_key(v[2], v[3], v[4]), int(std::lround(v[1])));
   });
   return out;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -13,12 +14,30 @@
 
 namespace qdgrasp::io::detail {
 
+/// The cells of one CSV line; a cell in double quotes may hold commas, "" is a quote (RFC 4180,
+/// without line breaks inside cells).
 inline std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c != '"') {
+        out.back() += c;
+      } else if (i + 1 < line.size() && line[i + 1] == '"') {
+        out.back() += '"';
+        ++i;
+      } else {
+        quoted = false;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
   return out;
 }
 
@@ -61,5 +80,51 @@ void read_csv(const std::filesystem::path& file, const std::vector<std::string>&
   }
 }
 
+/// A whole CSV file as text cells, for tables whose columns are partly optional.
+struct CsvTable {
+  std::filesystem::path file;
+  std::string header_line;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::size_t> lines;  // file line of each row (1 = the header)
+
+  [[nodiscard]] std::optional<std::size_t> find(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return i;
+    }
+    return std::nullopt;
+  }
+  /// The column's index; throws naming the file, the column and `why` it is needed.
+  [[nodiscard]] std::size_t require(const std::string& name, const std::string& why = "") const {
+    const auto i = find(name);
+    QDGRASP_THROW_UNLESS(i.has_value(), file.string(), ": no column '", name, "'", why.empty() ? "" : " (" + why + ")",
+                         " in the header '", header_line, "'");
+    return *i;
+  }
+  [[nodiscard]] double number(std::size_t row, std::size_t column) const {
+    return detail::number(rows[row][column], file, lines[row], header[column]);
+  }
+};
+
+inline CsvTable read_table(const std::filesystem::path& file) {
+  CsvTable t;
+  t.file = file;
+  std::ifstream in(file);
+  QDGRASP_THROW_UNLESS(in.good(), file.string(), ": cannot open");
+  QDGRASP_THROW_UNLESS(static_cast<bool>(std::getline(in, t.header_line)), file.string(), ": empty file (no header)");
+  if (!t.header_line.empty() && t.header_line.back() == '\r') t.header_line.pop_back();
+  t.header = split(t.header_line);
+  std::string line;
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    auto cells = split(line);
+    QDGRASP_THROW_UNLESS(cells.size() == t.header.size(), file.string(), ":", n, ": ", cells.size(),
+                         " columns, the header has ", t.header.size());
+    t.rows.push_back(std::move(cells));
+    t.lines.push_back(n);
+  }
+  return t;
+}
 
 }  // namespace qdgrasp::io::detail

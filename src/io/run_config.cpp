@@ -8,6 +8,8 @@
 
 #include <set>
 
+#include "qdgrasp/io/coverage.hpp"
+#include "qdgrasp/io/seed_scene.hpp"
 #include "qdgrasp/version.hpp"
 
 namespace qdgrasp::io {
@@ -31,6 +33,10 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"object"}, c.object);
   f(Path{"assets"}, c.assets);
   f(Path{"reference"}, c.reference);
+  f(Path{"reference_frame"}, c.reference_frame);
+  f(Path{"finder_box"}, c.finder_box);
+  f(Path{"contact_normals"}, c.contact_normals);
+  f(Path{"contact_points"}, c.contact_points);
   f(Path{"method"}, c.search.method.name);
   f(Path{"budget"}, c.search.budget);
   f(Path{"seed"}, c.search.seed);
@@ -60,6 +66,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"protocol", "finger_position_gain"}, p.finger_position_gain);
   f(Path{"protocol", "finger_velocity_gain"}, p.finger_velocity_gain);
   f(Path{"protocol", "max_distance"}, p.max_distance);
+  f(Path{"protocol", "overlap_margin"}, p.overlap_margin);
   f(Path{"protocol", "shakes"}, p.shakes);
   auto& dr = p.domain_randomisation;
   f(Path{"domain_randomisation", "trials"}, dr.trials);
@@ -232,6 +239,23 @@ void RunConfig::validate() const {
   physics.validate();
   QDGRASP_THROW_UNLESS(!hand.empty(), "hand: must not be empty");
   QDGRASP_THROW_UNLESS(!object.empty(), "object: must not be empty");
+  (void)parse_frame(reference_frame, "reference_frame");
+  QDGRASP_THROW_UNLESS(finder_box == "seed" || finder_box == "object", "finder_box: must be seed or object, got '",
+                       finder_box, "'");
+  QDGRASP_THROW_UNLESS(contact_normals == "seed" || contact_normals == "surface",
+                       "contact_normals: must be seed or surface, got '", contact_normals, "'");
+  QDGRASP_THROW_UNLESS(contact_points.empty() || contact_normals == "seed", "contact_points: given contact points "
+                       "take the seed's normal rule (contact_normals: seed), got '", contact_normals, "'");
+}
+
+prior::PriorSceneOptions RunConfig::scene_options() const {
+  validate();
+  prior::PriorSceneOptions o = contact_points.empty() ? prior::PriorSceneOptions{} : seed_scene_options(read_seed_scene(contact_points));
+  if (contact_points.empty()) {
+    o.finder_box = finder_box == "seed" ? prior::FinderBox::Seed : prior::FinderBox::Object;
+    o.normals = contact_normals == "seed" ? prior::ContactNormals::Seed : prior::ContactNormals::Surface;
+  }
+  return o;
 }
 
 RunConfig load_run_config(const std::filesystem::path& file, RunConfig base) {

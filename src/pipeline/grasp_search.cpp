@@ -125,7 +125,7 @@ struct GraspSearch::Impl {
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
        std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
       : gripper(std::move(g)), object(std::move(o)), evaluator(std::move(e)), config(std::move(c)),
-        prior(make_prior(config.method.prior)), scene(object, config.seed),
+        prior(make_prior(config.method.prior)), scene(object, config.seed, config.scene),
         grid(behaviour_grid(*gripper, *object, config.cell_size)),
         dim(Eigen::Index(prior->genome_size(*gripper))),
         outcome(make_grasp_archive(Rng::stream(config.seed, "outcome-coin"))) {}

@@ -21,6 +21,7 @@ Grasp find_contact(std::span<const double> genes, const PriorScene& scene) {
                        project(genes[2], box.min.z(), box.max.z()));
   const std::size_t i = scene.contacts().nearest(target);
   Grasp grasp;
+  grasp.finder_point = target;
   grasp.contact = scene.contacts().point(i);
   grasp.normal = scene.contacts().normal(i);
   return grasp;
@@ -104,20 +105,17 @@ PriorResult AntipodalPrior::do_map(std::span<const double> genes, const PriorSce
   return grasp;
 }
 
-namespace {
-/// L of protocol 4.1 from the two boxes (the scene caches the object's).
-double cube_side(const gripper::Gripper& gripper, const geometry::Aabb& object_box) {
+double RawPrior::search_cube_side(const gripper::Gripper& gripper, const geometry::Aabb& object_box) {
   return gripper.open_bounds.extent().maxCoeff() + object_box.extent().maxCoeff();
 }
-}  // namespace
 
 double RawPrior::search_cube_side(const gripper::Gripper& gripper, const geometry::ObjectModel& object) {
-  return cube_side(gripper, object.visual_bounds(geometry::Frame::Com));
+  return search_cube_side(gripper, object.visual_bounds(geometry::Frame::Com));
 }
 
 PriorResult RawPrior::do_map(std::span<const double> genes, const PriorScene& scene,
                              const gripper::Gripper& gripper) const {
-  const double side = cube_side(gripper, scene.finder_box());
+  const double side = search_cube_side(gripper, scene.finder_box());
   const double r = project(genes[0], 0.0, side);
   const double phi = project(genes[1], 0.0, kTwoPi);
   const double theta = project(genes[2], 0.0, std::numbers::pi);

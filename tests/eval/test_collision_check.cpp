@@ -66,6 +66,23 @@ TEST_CASE("Collision pre-check on known separated / touching / penetrating confi
   }
 }
 
+TEST_CASE("Bullet's margins: hulls within their margins overlap, as the seed's test sees them", "[eval][collision]") {
+  const gripper::Gripper g = gripper::load_gripper_preset("builtin:parallel");
+  const geometry::ObjectModel box = geometry::builtin_object("box");  // top face at z = 0.06
+  eval::CollisionChecker checker(std::make_shared<const eval::CollisionModel>(g.hand, box));
+  const Eigen::VectorXd q = g.open_configuration();
+  eval::CollisionRequest seed;
+  seed.hull_margin = 0.001;
+  // The palm is a box (exact in Bullet), the object part a hull with a 1 mm margin: the pair
+  // overlaps for Bullet within 1 mm.
+  CHECK_FALSE(checker.check(pose(Vector3(0, 0, 0.0605)), q).collides);
+  const auto near = checker.check(pose(Vector3(0, 0, 0.0605)), q, seed);
+  CHECK(near.collides);
+  CHECK(near.link_name == "palm");
+  CHECK(near.penetration_depth == 0.0);
+  CHECK_FALSE(checker.check(pose(Vector3(0, 0, 0.0615)), q, seed).collides);
+}
+
 TEST_CASE("Collision pre-check against a multi-part object finds the part", "[eval][collision]") {
   const gripper::Gripper g = gripper::load_gripper_preset("builtin:parallel");
   const geometry::ObjectModel mug = geometry::builtin_object("mug");

@@ -74,3 +74,69 @@ TEST_CASE("SurfaceSamples::nearest equals brute force", "[geometry][samples]") {
     REQUIRE(samples.nearest(p) == static_cast<std::size_t>(best));
   }
 }
+
+TEST_CASE("point_triangle_distance (Eberly's regions) equals the brute-force distance", "[geometry][samples]") {
+  qdgrasp::Rng rng(11);
+  const auto random_vector = [&](double scale) -> Vector3 { return Vector3(rng.normal(), rng.normal(), rng.normal()) * scale; };
+  TriangleMesh m;
+  m.vertices.resize(3, 3);
+  m.triangles.resize(3, 1);
+  m.triangles << 0, 1, 2;
+  for (int k = 0; k < 2000; ++k) {
+    for (int v = 0; v < 3; ++v) m.vertices.col(v) = random_vector(0.05);
+    const Vector3 p = random_vector(0.08);
+    const TriangleDistance d = point_triangle_distance(p, m.corner(0, 0), m.corner(0, 1), m.corner(0, 2));
+    REQUIRE(std::sqrt(d.squared) == Approx(distance_to_triangle(m, 0, p)).margin(1e-12));
+    // (s, t) names a point of the triangle at that distance.
+    REQUIRE(d.s >= -1e-12);
+    REQUIRE(d.t >= -1e-12);
+    REQUIRE(d.s + d.t <= 1.0 + 1e-12);
+    const Vector3 q = m.corner(0, 0) + d.s * (m.corner(0, 1) - m.corner(0, 0)) + d.t * (m.corner(0, 2) - m.corner(0, 0));
+    REQUIRE((p - q).squaredNorm() == Approx(d.squared).margin(1e-14));
+  }
+}
+
+TEST_CASE("The seed's normal rule: nearest collision triangle, ties to the first", "[geometry][samples]") {
+  SECTION("equals brute force on the built-in mug's convex parts") {
+    const ObjectModel mug = builtin_object("mug");
+    qdgrasp::Rng rng(5);
+    const SurfaceSamples samples(mug.visual, 400, rng);
+    const Eigen::Matrix3Xd points = samples.points();
+    const Eigen::Matrix3Xd normals = nearest_triangle_normals(points, mug.collision_parts);
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      Vector3 want = Vector3::Zero();
+      for (const auto& part : mug.collision_parts) {
+        for (Eigen::Index t = 0; t < part.triangles.cols(); ++t) {
+          const double d = std::sqrt(
+              point_triangle_distance(points.col(i), part.corner(t, 0), part.corner(t, 1), part.corner(t, 2)).squared);
+          if (d < best) {
+            best = d;
+            want = part.triangle_normal(t);
+          }
+        }
+      }
+      REQUIRE(normals.col(i) == want);
+    }
+  }
+  SECTION("two coincident faces wound oppositely (a V-HACD cut plane): the first listed wins") {
+    TriangleMesh up, down;
+    up.vertices.resize(3, 3);
+    up.vertices << 0, 1, 0, 0, 0, 1, 0, 0, 0;  // columns (0,0,0), (1,0,0), (0,1,0): normal +z
+    up.triangles.resize(3, 1);
+    up.triangles << 0, 1, 2;
+    down = up;
+    down.triangles << 0, 2, 1;  // normal -z
+    const Eigen::Matrix3Xd p = Vector3(0.2, 0.2, 0.01);
+    CHECK(nearest_triangle_normals(p, {up, down}).col(0) == Vector3(0, 0, 1));
+    CHECK(nearest_triangle_normals(p, {down, up}).col(0) == Vector3(0, 0, -1));
+  }
+  SECTION("given points and normals make a sample set without triangles") {
+    const Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, 5);
+    const SurfaceSamples s(p, Eigen::Matrix3Xd::Zero(3, 5));
+    CHECK(s.size() == 5);
+    CHECK(s.triangle(2) == SurfaceSamples::kNoTriangle);
+    CHECK(s.nearest(p.col(3)) == 3);
+    CHECK_THROWS_WITH(SurfaceSamples(p, Eigen::Matrix3Xd::Zero(3, 4)), Catch::Contains("5 points but 4 normals"));
+  }
+}

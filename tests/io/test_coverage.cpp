@@ -54,6 +54,18 @@ TEST_CASE("Reference from runs, coverage of a run: exact counts", "[io][coverage
   CHECK(b.covered_robust == 1);
 }
 
+TEST_CASE("Coverage in the COM frame reads the descriptor columns (the seed's S_G)", "[io][coverage]") {
+  test::ScratchDir dir("coverage_com");
+  std::filesystem::create_directories(dir.path / "run");
+  // Mesh-frame x 0.05, COM-frame x 0.03 (COM at x = 0.02 in the mesh frame).
+  dir.write("run/grasps.csv", "id,success,fitness,com_x,com_y,com_z,x,y,z\n0,1,2,0.03,0,0,0.05,0,0\n");
+  CHECK(io::successful_positions(dir.path / "run").best_fitness.count({5, 0, 0}) == 1);
+  CHECK(io::successful_positions(dir.path / "run", geometry::Frame::Com).best_fitness.count({3, 0, 0}) == 1);
+  CHECK(io::parse_frame("com", "--reference-frame") == geometry::Frame::Com);
+  CHECK_THROWS_WITH(io::parse_frame("sim", "--reference-frame"), Catch::Contains("--reference-frame") &&
+                                                                     Catch::Contains("'sim'"));
+}
+
 TEST_CASE("Bad coverage inputs name the file, line and column", "[io][coverage]") {
   test::ScratchDir dir("coverage_bad");
   dir.write("ref.csv", "x,y,z,fitness\n0.01,0.02,abc,2\n");

@@ -45,10 +45,53 @@ TEST_CASE("Contact and approach priors: nu, standoff and the approach axis (Eq. 
   }
 }
 
+TEST_CASE("The seed's finder box and S_c count (protocol 3.3, 4.2, 14.5, 14.7)", "[prior]") {
+  const auto mug = object("mug");
+  const PriorScene scene(mug, 2);  // the default is the seed's scene
+  REQUIRE(scene.options().finder_box == FinderBox::Seed);
+  // The collision parts' mesh-frame bounds + 4 mm, the numbers used as COM-frame ones.
+  const geometry::Aabb parts = mug->collision_bounds(geometry::Frame::Mesh);
+  CHECK(scene.finder_box().min.isApprox(parts.min - Vector3::Constant(0.004), 1e-15));
+  CHECK(scene.finder_box().max.isApprox(parts.max + Vector3::Constant(0.004), 1e-15));
+  const geometry::Aabb& b = scene.finder_box();
+  CHECK(scene.contacts().size() == std::size_t(10'000.0 * std::sqrt(b.max.squaredNorm() + b.min.squaredNorm())));
+  // The seed's normal rule: each sample's normal is its nearest collision triangle's.
+  const Eigen::Matrix3Xd want = geometry::nearest_triangle_normals(scene.contacts().points(), mug->collision_parts);
+  CHECK(scene.contacts().normals() == want);
+  PriorSceneOptions surface;
+  surface.finder_box = FinderBox::Object;
+  surface.normals = ContactNormals::Surface;
+  const PriorScene fixed(mug, 2, surface);
+  CHECK(fixed.contacts().size() == geometry::default_sample_count(mug->visual));
+  CHECK(fixed.finder_box().min == mug->visual_bounds(geometry::Frame::Com).min);
+}
+
+TEST_CASE("Given contact points (the seed's own S_c) are used as they are", "[prior]") {
+  const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
+  const auto mug = object("mug");
+  PriorSceneOptions given;
+  given.contact_points = Eigen::Matrix3Xd(3, 2);
+  given.contact_points << 0.04, -0.04, 0.0, 0.0, 0.02, 0.02;  // (0.04, 0, 0.02), (-0.04, 0, 0.02)
+  given.finder_box_override = geometry::Aabb{Vector3(-0.1, -0.1, -0.1), Vector3(0.1, 0.1, 0.1)};
+  const PriorScene scene(mug, 0, given);
+  REQUIRE(scene.contacts().size() == 2);
+  CHECK(scene.finder_box().max == Vector3(0.1, 0.1, 0.1));
+  Eigen::VectorXd genes = Eigen::VectorXd::Zero(7);
+  genes[0] = 0.9;  // P_f at x = 0.09: nearest given point is the first
+  const Grasp g = std::get<Grasp>(ContactPrior::contact().map(genes, scene, hand));
+  CHECK(g.finder_point.x() == Approx(0.09));
+  CHECK(g.contact == Vector3(0.04, 0, 0.02));
+  PriorSceneOptions bad = given;
+  bad.normals = ContactNormals::Surface;
+  CHECK_THROWS_WITH(PriorScene(mug, 0, bad), Catch::Contains("contact_normals: seed"));
+}
+
 TEST_CASE("The contact-point finder covers the object box in the COM frame", "[prior]") {
   const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
   const auto box = object("box");
-  const PriorScene scene(box, 2);
+  PriorSceneOptions object_box;
+  object_box.finder_box = FinderBox::Object;
+  const PriorScene scene(box, 2, object_box);
   // The finder box is the COM-frame AABB (protocol 14.5 fixed): its corners map to contacts at
   // the object's extremes on both sides of the COM.
   const ContactPrior prior = ContactPrior::contact();
@@ -96,8 +139,10 @@ TEST_CASE("Raw prior: spherical position within the search cube side, Euler orie
   const PriorScene scene(mug, 4);
   const RawPrior prior;
   REQUIRE(prior.genome_size(hand) == 6);
-  const double side = RawPrior::search_cube_side(hand, *mug);
-  CHECK(side == Approx(0.204 + mug->visual_bounds().extent().maxCoeff()));
+  CHECK(RawPrior::search_cube_side(hand, *mug) == Approx(0.204 + mug->visual_bounds().extent().maxCoeff()));
+  // The prior's L comes from its scene's finder box (default: the seed's, protocol 4.1).
+  const double side = RawPrior::search_cube_side(hand, scene.finder_box());
+  CHECK(side == Approx(0.204 + prior::seed_finder_box(*mug).extent().maxCoeff()));
   Eigen::VectorXd genes(6);
   genes << 1.0, -1.0, 0.0, -1.0, -1.0, -1.0;  // r = L, phi = 0, theta = pi/2, no rotation
   const Grasp g = std::get<Grasp>(prior.map(genes, scene, hand));

@@ -27,6 +27,14 @@ struct CollisionRequest {
   /// Report the first overlapping (link, part) pair found (the evaluator's overlap verdict).
   /// Off: examine every overlapping pair and report the deepest, about 4x slower on the bowl.
   bool stop_at_first = true;
+  /// Bullet's collision margin around every convex hull (m): with it, shapes closer than their
+  /// margins count as overlapping too (reported with depth 0), as in the seed's test, which calls
+  /// a pose overlapping when Bullet reports a contact distance < 0 (protocol 8.1 step 5), and
+  /// Bullet's distance is measured between hulls grown by their margins. The object's parts and
+  /// the hand's meshes and cylinders are hulls (margin on each); boxes and spheres are exact in
+  /// Bullet (their margin lies inside). The evaluator passes BulletOptions::overlap_margin.
+  /// 0: true penetration only.
+  double hull_margin = 0.0;
 };
 
 struct CollisionResult {

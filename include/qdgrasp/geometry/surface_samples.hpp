@@ -61,6 +61,18 @@ class SurfaceSamples {
     index_ = std::make_shared<const NearestIndex>(std::move(points));
   }
 
+  /// Given points and normals (e.g. the seed's own S_c, protocol 3.3, with normals by
+  /// seed_contact_normals): triangle() is kNoTriangle for every sample.
+  SurfaceSamples(Eigen::Matrix3Xd points, Eigen::Matrix3Xd normals) : normals_(std::move(normals)) {
+    QDGRASP_THROW_UNLESS(points.cols() > 0, "SurfaceSamples: no points");
+    QDGRASP_THROW_UNLESS(points.cols() == normals_.cols(), "SurfaceSamples: ", points.cols(), " points but ",
+                         normals_.cols(), " normals");
+    QDGRASP_THROW_UNLESS(points.allFinite() && normals_.allFinite(), "SurfaceSamples: non-finite point or normal");
+    triangles_.assign(static_cast<std::size_t>(points.cols()), kNoTriangle);
+    index_ = std::make_shared<const NearestIndex>(Eigen::MatrixXd(points));
+  }
+  static constexpr std::uint32_t kNoTriangle = 0xffffffffu;
+
   [[nodiscard]] std::size_t size() const noexcept { return triangles_.size(); }
   [[nodiscard]] const Eigen::MatrixXd& points() const noexcept { return index_->points; }
   [[nodiscard]] const Eigen::Matrix3Xd& normals() const noexcept { return normals_; }
@@ -76,5 +88,46 @@ class SurfaceSamples {
   std::vector<std::uint32_t> triangles_;
   std::shared_ptr<const NearestIndex> index_;
 };
+
+/// The seed's normal rule (protocol 3.4): the unit winding normal of the triangle nearest to
+/// each point over every triangle of `meshes` taken in order, ties to the first (numpy's argmin
+/// of the distances); the seed searches its V-HACD collision mesh, so the nearest triangle can be
+/// a hull face inside the object. Distances by point_triangle_distance (the seed's algorithm).
+/// Brute force, made fast by a bounding-sphere lower bound with a safety factor that never skips
+/// a triangle that could be nearer or tie (the result is the brute-force one).
+[[nodiscard]] inline Eigen::Matrix3Xd nearest_triangle_normals(const Eigen::Matrix3Xd& points,
+                                                               const std::vector<TriangleMesh>& meshes) {
+  std::vector<Vector3> a, b, c, centre, normal;
+  std::vector<double> radius;
+  for (const TriangleMesh& m : meshes) {
+    for (Eigen::Index t = 0; t < m.triangles.cols(); ++t) {
+      a.push_back(m.corner(t, 0));
+      b.push_back(m.corner(t, 1));
+      c.push_back(m.corner(t, 2));
+      centre.push_back((a.back() + b.back() + c.back()) / 3.0);
+      radius.push_back(std::max({(a.back() - centre.back()).norm(), (b.back() - centre.back()).norm(),
+                                 (c.back() - centre.back()).norm()}));
+      normal.push_back(m.triangle_normal(t));
+    }
+  }
+  QDGRASP_THROW_UNLESS(!a.empty(), "nearest_triangle_normals: the meshes have no triangles");
+  Eigen::Matrix3Xd out(3, points.cols());
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const Vector3 p = points.col(i);
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t best_t = 0;
+    for (std::size_t t = 0; t < a.size(); ++t) {
+      const double bound = (p - centre[t]).norm() - radius[t];
+      if (bound > 0.0 && bound * (1.0 - 1e-9) > best) continue;
+      const double dist = std::sqrt(point_triangle_distance(p, a[t], b[t], c[t]).squared);
+      if (dist < best) {
+        best = dist;
+        best_t = t;
+      }
+    }
+    out.col(i) = normal[best_t];
+  }
+  return out;
+}
 
 }  // namespace qdgrasp::geometry

@@ -49,6 +49,93 @@ struct Aabb {
   [[nodiscard]] Aabb translated(const Vector3& offset) const noexcept { return {min + offset, max + offset}; }
 };
 
+/// Squared distance from p to triangle (b, b + e0, b + e1) and the parameters (s, t) of the
+/// nearest point b + s e0 + t e1: Eberly's region algorithm ("Distance Between Point and
+/// Triangle in 3D", Geometric Tools), the one the seed uses for its normal lookup (protocol
+/// 3.4), with its expressions in its order, so that near-ties between coplanar V-HACD faces
+/// resolve as in the seed. Degenerate triangles (det = 0) fall through to an edge or vertex.
+struct TriangleDistance {
+  double squared = 0.0;
+  double s = 0.0, t = 0.0;
+};
+[[nodiscard]] inline TriangleDistance point_triangle_distance(const Vector3& p, const Vector3& b, const Vector3& v1,
+                                                              const Vector3& v2) {
+  // Dot products summed left to right, as numpy's dot of 3-vectors.
+  const auto dot = [](const Vector3& x, const Vector3& y) {
+    double r = x[0] * y[0];
+    r += x[1] * y[1];
+    r += x[2] * y[2];
+    return r;
+  };
+  const Vector3 e0 = v1 - b, e1 = v2 - b, dv = b - p;
+  const double a = dot(e0, e0), bb = dot(e0, e1), c = dot(e1, e1), d = dot(e0, dv), e = dot(e1, dv), f = dot(dv, dv);
+  const double det = a * c - bb * bb;
+  double s = bb * e - c * d, t = bb * d - a * e, sq = 0.0;
+  if (s + t <= det) {
+    if (s < 0.0) {
+      if (t < 0.0) {  // region 4
+        if (d < 0.0) {
+          t = 0.0;
+          if (-d >= a) { s = 1.0; sq = a + 2.0 * d + f; } else { s = -d / a; sq = d * s + f; }
+        } else {
+          s = 0.0;
+          if (e >= 0.0) { t = 0.0; sq = f; }
+          else if (-e >= c) { t = 1.0; sq = c + 2.0 * e + f; }
+          else { t = -e / c; sq = e * t + f; }
+        }
+      } else {  // region 3
+        s = 0.0;
+        if (e >= 0.0) { t = 0.0; sq = f; }
+        else if (-e >= c) { t = 1.0; sq = c + 2.0 * e + f; }
+        else { t = -e / c; sq = e * t + f; }
+      }
+    } else if (t < 0.0) {  // region 5
+      t = 0.0;
+      if (d >= 0.0) { s = 0.0; sq = f; }
+      else if (-d >= a) { s = 1.0; sq = a + 2.0 * d + f; }
+      else { s = -d / a; sq = d * s + f; }
+    } else {  // region 0: inside
+      const double inv = 1.0 / det;
+      s = s * inv;
+      t = t * inv;
+      sq = s * (a * s + bb * t + 2.0 * d) + t * (bb * s + c * t + 2.0 * e) + f;
+    }
+  } else if (s < 0.0) {  // region 2
+    const double tmp0 = bb + d, tmp1 = c + e;
+    if (tmp1 > tmp0) {
+      const double numer = tmp1 - tmp0, denom = a - 2.0 * bb + c;
+      if (numer >= denom) { s = 1.0; t = 0.0; sq = a + 2.0 * d + f; }
+      else { s = numer / denom; t = 1.0 - s; sq = s * (a * s + bb * t + 2.0 * d) + t * (bb * s + c * t + 2.0 * e) + f; }
+    } else {
+      s = 0.0;
+      if (tmp1 <= 0.0) { t = 1.0; sq = c + 2.0 * e + f; }
+      else if (e >= 0.0) { t = 0.0; sq = f; }
+      else { t = -e / c; sq = e * t + f; }
+    }
+  } else if (t < 0.0) {  // region 6
+    const double tmp0 = bb + e, tmp1 = a + d;
+    if (tmp1 > tmp0) {
+      const double numer = tmp1 - tmp0, denom = a - 2.0 * bb + c;
+      if (numer >= denom) { s = 0.0; t = 1.0; sq = c + 2.0 * e + f; }
+      else { t = numer / denom; s = 1.0 - t; sq = s * (a * s + bb * t + 2.0 * d) + t * (bb * s + c * t + 2.0 * e) + f; }
+    } else {
+      t = 0.0;
+      if (tmp1 <= 0.0) { s = 1.0; sq = a + 2.0 * d + f; }
+      else if (d >= 0.0) { s = 0.0; sq = f; }
+      else { s = -d / a; sq = d * s + f; }
+    }
+  } else {  // region 1
+    const double numer = c + e - bb - d;
+    if (numer <= 0.0) { s = 0.0; t = 1.0; sq = c + 2.0 * e + f; }
+    else {
+      const double denom = a - 2.0 * bb + c;
+      if (numer >= denom) { s = 1.0; t = 0.0; sq = a + 2.0 * d + f; }
+      else { s = numer / denom; t = 1.0 - s; sq = s * (a * s + bb * t + 2.0 * d) + t * (bb * s + c * t + 2.0 * e) + f; }
+    }
+  }
+  return {sq < 0.0 ? 0.0 : sq, s, t};
+}
+
 struct TriangleMesh {
   Eigen::Matrix3Xd vertices;
   Eigen::Matrix3Xi triangles;

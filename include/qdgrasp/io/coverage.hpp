@@ -1,8 +1,9 @@
 // qdgrasp/io/coverage.hpp: the paper's coverage metric cvg(G) and its reference set S_G
 // (protocol 11), over run folders and reference CSV files.
 //
-// Positions are the base positions of successful grasps in the object's mesh-file frame (the
-// x, y, z columns of grasps.csv), rounded to 0.01 m as numpy's around(x, 2) does (half to even on
+// Positions are the base positions of successful grasps, in the object's mesh-file frame (the
+// x, y, z columns of grasps.csv) or in its COM frame (com_x, com_y, com_z: the frame of the
+// seed's published reference sets, ../shared/reference_sets), rounded to 0.01 m as numpy's around(x, 2) does (half to even on
 // x * 100). A reference set holds unique rounded positions with the best fitness seen there; its
 // CSV has the header `x,y,z,fitness`, one position a line.
 //   cvg(G)       = |P ∩ R| / |R|, P = the run's rounded successful positions (as a set: the seed
@@ -16,6 +17,8 @@
 #include <filesystem>
 #include <map>
 #include <vector>
+
+#include "qdgrasp/geometry/object_model.hpp"
 
 namespace qdgrasp::io {
 
@@ -32,8 +35,12 @@ struct ReferenceSet {
   void merge(const ReferenceSet& other);
 };
 
-/// The successful grasps of a run folder (its grasps.csv). Errors name the file, line and column.
-[[nodiscard]] ReferenceSet successful_positions(const std::filesystem::path& run_dir);
+/// The successful grasps of a run folder (its grasps.csv), positions in `frame`. Errors name the
+/// file, line and column.
+[[nodiscard]] ReferenceSet successful_positions(const std::filesystem::path& run_dir,
+                                                geometry::Frame frame = geometry::Frame::Mesh);
+/// "mesh" / "com" -> Frame; throws naming `what` (a flag or key) and the value otherwise.
+[[nodiscard]] geometry::Frame parse_frame(const std::string& text, const std::string& what);
 [[nodiscard]] ReferenceSet read_reference(const std::filesystem::path& csv);
 /// Written sorted by key; `fitness` as an integer.
 void write_reference(const std::filesystem::path& csv, const ReferenceSet& reference);

@@ -20,11 +20,20 @@ struct RunConfig {
   std::string object = "builtin:mug";
   std::string assets = "../shared/assets";
   std::string reference;  // optional reference set for coverage
+  std::string reference_frame = "mesh";  // its frame: mesh, or com (the seed's published sets)
+  /// The prior scene (prior::PriorSceneOptions): `finder_box` seed | object, `contact_normals`
+  /// seed | surface, and optionally `contact_points`, a seed-oracle --dump-scene file whose S_c
+  /// and box replace the drawn ones (the same genome then maps to the seed's pose).
+  std::string finder_box = prior::to_string(prior::PriorSceneOptions{}.finder_box);
+  std::string contact_normals = prior::to_string(prior::PriorSceneOptions{}.normals);
+  std::string contact_points;
   pipeline::SearchConfig search;
   eval::BulletOptions physics;
 
   /// Checks every value (search and physics); throws naming the key.
   void validate() const;
+  /// The prior-scene options of the keys above (reads the contact_points file).
+  [[nodiscard]] prior::PriorSceneOptions scene_options() const;
 };
 
 /// Reads a YAML run configuration over `base` (keys not in the file keep base's values).

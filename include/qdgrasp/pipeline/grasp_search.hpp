@@ -71,6 +71,8 @@ struct SearchConfig {
   // fresh uniform genome. On: counted evaluations compare with the paper's curves. A repeat is
   // counted as an evaluation but takes its first result rather than a second, identical simulation.
   bool seed_random_baseline = false;
+  /// The priors' scene: finder box, S_c normals, or the seed's own S_c (prior/prior.hpp).
+  prior::PriorSceneOptions scene;
   void validate() const;
 };
 

@@ -31,29 +31,90 @@ namespace qdgrasp::prior {
 using geometry::Isometry3;
 using geometry::Vector3;
 
+/// The contact-point-finder box P_f ranges over, and with it the S_c count rule.
+enum class FinderBox {
+  /// The seed's (protocol 4.2, 14.5): the collision AABB as pybullet reports it at load time
+  /// (the parts' bounds + 4 mm of margins) in the *mesh* frame, used as if it were in the COM
+  /// frame, so it is offset by the COM from where the object sits; |S_c| = int(10,000 x
+  /// sqrt(|max|^2 + |min|^2)) of that box (protocol 3.3, 14.7). The seed's reference sets S_G
+  /// were built with it.
+  Seed,
+  /// The object's visual box where it sits (COM frame); |S_c| = floor(10,000 x its diagonal).
+  /// Both rules depend only on the object's shape, not on where its mesh frame is.
+  Object,
+};
+/// Where a contact point's normal comes from.
+enum class ContactNormals {
+  /// The seed's (protocol 3.4): the winding normal of the nearest triangle of the collision mesh
+  /// (its V-HACD parts in file order; can be a hull face inside the object).
+  Seed,
+  /// The winding normal of the visual triangle the sample was drawn on (the true surface normal).
+  Surface,
+};
+[[nodiscard]] inline const char* to_string(FinderBox b) { return b == FinderBox::Seed ? "seed" : "object"; }
+[[nodiscard]] inline const char* to_string(ContactNormals n) { return n == ContactNormals::Seed ? "seed" : "surface"; }
+
+struct PriorSceneOptions {
+  FinderBox finder_box = FinderBox::Seed;
+  ContactNormals normals = ContactNormals::Seed;
+  /// S_c given instead of drawn, COM frame (3 x N): e.g. the seed's own set, written by the
+  /// oracle's --dump-scene and read by io::read_seed_scene. Normals follow `normals` (Surface
+  /// needs drawn samples and is refused here).
+  Eigen::Matrix3Xd contact_points;
+  /// An explicit finder box in COM-frame coordinates (e.g. the seed's, from the same dump),
+  /// instead of the one `finder_box` computes.
+  std::optional<geometry::Aabb> finder_box_override;
+};
+
+/// The seed's finder box for an object (FinderBox::Seed): see above.
+[[nodiscard]] inline geometry::Aabb seed_finder_box(const geometry::ObjectModel& object) {
+  constexpr double kPybulletAabbMargin = 0.004;  // measured: the seed's box minus the parts' bounds, every object
+  const geometry::Aabb box = object.collision_bounds(geometry::Frame::Mesh);
+  return {box.min.array() - kPybulletAabbMargin, box.max.array() + kPybulletAabbMargin};
+}
+
 /// The object side of every prior.
 class PriorScene {
  public:
-  /// S_c from the object's visual mesh with the default count rule (geometry/surface_samples.hpp),
-  /// drawn from Rng::stream(seed, "contact-points").
-  PriorScene(std::shared_ptr<const geometry::ObjectModel> object, std::uint64_t seed)
-      : object_(std::move(object)) {
+  /// S_c drawn from the object's visual mesh with the count rule of `options.finder_box`, from
+  /// Rng::stream(seed, "contact-points"), or taken from options.contact_points.
+  PriorScene(std::shared_ptr<const geometry::ObjectModel> object, std::uint64_t seed, PriorSceneOptions options = {})
+      : object_(std::move(object)), options_(std::move(options)) {
     QDGRASP_THROW_UNLESS(object_ != nullptr, "PriorScene: no object");
-    Rng rng = Rng::stream(seed, "contact-points");
-    contacts_ = std::make_shared<const geometry::SurfaceSamples>(object_->visual, geometry::default_sample_count(object_->visual), rng);
+    const bool seed_box = options_.finder_box == FinderBox::Seed;
+    const geometry::Aabb seed_box_mesh = seed_finder_box(*object_);
+    finder_box_ = options_.finder_box_override ? *options_.finder_box_override
+                  : seed_box                   ? seed_box_mesh  // mesh-frame numbers used as COM-frame ones
+                                               : object_->visual_bounds(geometry::Frame::Com);
+    if (options_.contact_points.cols() > 0) {
+      QDGRASP_THROW_UNLESS(options_.normals == ContactNormals::Seed, "PriorScene: given contact points need the seed's "
+                           "normal rule (contact_normals: seed); surface normals come from drawn samples");
+      contacts_ = std::make_shared<const geometry::SurfaceSamples>(
+          options_.contact_points, geometry::nearest_triangle_normals(options_.contact_points, object_->collision_parts));
+    } else {
+      const std::size_t count =
+          seed_box ? std::size_t(10'000.0 * std::sqrt(seed_box_mesh.max.squaredNorm() + seed_box_mesh.min.squaredNorm()))
+                   : geometry::default_sample_count(object_->visual);
+      Rng rng = Rng::stream(seed, "contact-points");
+      geometry::SurfaceSamples drawn(object_->visual, std::max<std::size_t>(count, 1), rng);
+      contacts_ = options_.normals == ContactNormals::Surface
+                      ? std::make_shared<const geometry::SurfaceSamples>(std::move(drawn))
+                      : std::make_shared<const geometry::SurfaceSamples>(
+                            drawn.points(), geometry::nearest_triangle_normals(drawn.points(), object_->collision_parts));
+    }
     surface_ = std::make_shared<const geometry::TriangleBvh>(object_->visual);
-    finder_box_ = object_->visual_bounds(geometry::Frame::Com);
   }
 
   [[nodiscard]] const geometry::ObjectModel& object() const noexcept { return *object_; }
+  [[nodiscard]] const PriorSceneOptions& options() const noexcept { return options_; }
   [[nodiscard]] const geometry::SurfaceSamples& contacts() const noexcept { return *contacts_; }
   [[nodiscard]] const geometry::TriangleBvh& surface() const noexcept { return *surface_; }
-  /// The contact-point-finder box: the object's AABB in the COM frame, where it sits (protocol
-  /// 6.1, with the seed's mesh-frame offset fixed, protocol 14.5).
+  /// The contact-point-finder box (protocol 6.1), COM-frame coordinates: see FinderBox.
   [[nodiscard]] const geometry::Aabb& finder_box() const noexcept { return finder_box_; }
 
  private:
   std::shared_ptr<const geometry::ObjectModel> object_;
+  PriorSceneOptions options_;
   std::shared_ptr<const geometry::SurfaceSamples> contacts_;
   std::shared_ptr<const geometry::TriangleBvh> surface_;
   geometry::Aabb finder_box_;
@@ -70,6 +131,7 @@ struct Grasp {
   int synergy = 0;                              // index into the description's synergies
   std::vector<JointValue> initial_joints;       // gene-driven start values (Barrett spread)
   // Diagnostics (NaN / empty where a prior does not use them).
+  Vector3 finder_point = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());  // P_f
   Vector3 contact = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());  // target c
   Vector3 normal = Vector3::Constant(std::numeric_limits<double>::quiet_NaN());   // n at c
   double nu = std::numeric_limits<double>::quiet_NaN();     // approach angle to n
@@ -162,6 +224,9 @@ class RawPrior : public Prior {
   [[nodiscard]] std::string name() const override { return "raw"; }
   /// L of protocol 4.1 for a gripper and an object.
   [[nodiscard]] static double search_cube_side(const gripper::Gripper& gripper, const geometry::ObjectModel& object);
+  /// The same for a given object box: the prior uses its scene's finder box (with the seed's box,
+  /// the seed's L).
+  [[nodiscard]] static double search_cube_side(const gripper::Gripper& gripper, const geometry::Aabb& object_box);
 
  protected:
   [[nodiscard]] std::size_t method_gene_count() const override { return 6; }

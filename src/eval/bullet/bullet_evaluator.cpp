@@ -685,6 +685,8 @@ void BulletOptions::validate() const {
   }
   QDGRASP_THROW_UNLESS(hold_max_velocity > 0.0, "BulletOptions: hold_max_velocity must be > 0, got ", hold_max_velocity);
   QDGRASP_THROW_UNLESS(max_distance > 0.0, "BulletOptions: max_distance must be > 0, got ", max_distance);
+  QDGRASP_THROW_UNLESS(std::isfinite(overlap_margin) && overlap_margin >= 0.0,
+                       "BulletOptions: overlap_margin must be >= 0, got ", overlap_margin);
   for (const ShakeSpec& s : shakes) {
     QDGRASP_THROW_UNLESS(s.mount_joint >= 0 && s.mount_joint < 6, "BulletOptions: shake '", s.name,
                          "' mount_joint must be in [0, 5], got ", s.mount_joint);
@@ -863,7 +865,7 @@ EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::ui
   Lease w(*scene_);
   // Overlap: the FCL pre-check at the start configuration, before any stepping (protocol 0).
   auto start = Clock::now();
-  const bool overlaps = w->checker.check(grasp.base_pose, out.joints_before, {false, true}).collides;
+  const bool overlaps = w->checker.check(grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides;
   out.time.precheck = seconds_since(start);
   if (overlaps) {
     out.status = Status::Overlap;
@@ -906,7 +908,7 @@ EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::ui
       const double spinning = rng.uniform(dr.spinning_friction_min, dr.spinning_friction_max);
       ++out.dr_trials;
       // The pre-check sees the hand in the perturbed object's frame.
-      if (w->checker.check(object_pose.inverse() * grasp.base_pose, out.joints_before, {false, true}).collides) continue;
+      if (w->checker.check(object_pose.inverse() * grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides) continue;
       w->reset(grasp.base_pose, out.joints_before, object_pose, rolling, spinning);
       Trial t;
       simulate(*w, grasp, t);

@@ -10,6 +10,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
 
 namespace qdgrasp::eval {
 
@@ -60,6 +61,7 @@ struct CollisionModel::Impl {
     int link;
     Isometry3 origin;  // shape in link frame
     Geometry geometry;
+    bool hull;  // a convex hull in Bullet (mesh, tessellated cylinder): it carries a margin
   };
   const gripper::HandModel* hand = nullptr;  // the model must outlive this one
   std::vector<HandShape> hand_shapes;
@@ -73,7 +75,8 @@ CollisionModel::CollisionModel(const gripper::HandModel& hand, const geometry::O
   for (std::size_t l = 0; l < hand.links.size(); ++l) {
     impl_->link_names.push_back(hand.links[l].name);
     for (const auto& shape : hand.links[l].collision) {
-      impl_->hand_shapes.push_back({static_cast<int>(l), shape.origin, shape_geometry(shape)});
+      const bool hull = shape.kind == gripper::Shape::Kind::Mesh || shape.kind == gripper::Shape::Kind::Cylinder;
+      impl_->hand_shapes.push_back({static_cast<int>(l), shape.origin, shape_geometry(shape), hull});
     }
   }
   QDGRASP_THROW_UNLESS(!impl_->hand_shapes.empty(), hand.source, ": the hand has no collision shapes");
@@ -155,6 +158,28 @@ CollisionResult CollisionChecker::check(const Isometry3& base_pose, const Eigen:
     QueryData data{&request, shape.link, &result};
     workspace_->object_tree.collide(&object, &data, on_pair);
     if (data.done) break;
+  }
+  if (!result.collides && request.hull_margin > 0.0) {
+    // Near pairs: GJK distance for every (shape, part) whose boxes, widened by the pair's
+    // margins, meet. Runs only for poses with no penetration.
+    for (std::size_t s = 0; s < m.hand_shapes.size() && !result.collides; ++s) {
+      const double c = request.hull_margin * (m.hand_shapes[s].hull ? 2.0 : 1.0);  // the part is a hull too
+      auto& object = *workspace_->hand_objects[s];
+      const auto& box = object.getAABB();
+      for (std::size_t p = 0; p < workspace_->part_objects.size(); ++p) {
+        const auto& part = *workspace_->part_objects[p];
+        const auto& other = part.getAABB();
+        if ((box.min_.array() - c > other.max_.array()).any() || (other.min_.array() - c > box.max_.array()).any()) continue;
+        fcl::DistanceRequestd distance_request;
+        fcl::DistanceResultd distance_result;
+        if (fcl::distance(&object, &part, distance_request, distance_result) < c) {
+          result.collides = true;
+          result.link = m.hand_shapes[s].link;
+          result.object_part = static_cast<int>(p);
+          break;
+        }
+      }
+    }
   }
   if (result.collides) result.link_name = m.link_names[static_cast<std::size_t>(result.link)];
   return result;
