@@ -38,6 +38,11 @@ SeedScene read_seed_scene(const std::filesystem::path& file) {
   s.finder_box.max = vector3(j, file, "cpf_box_max");
   QDGRASP_THROW_UNLESS(!s.finder_box.empty(), file.string(), ": cpf_box_min exceeds cpf_box_max");
   if (j.contains("inertial_xyz_mesh_frame")) s.inertial_xyz = vector3(j, file, "inertial_xyz_mesh_frame");
+  if (j.contains("search_cube_side")) {
+    QDGRASP_THROW_UNLESS(j["search_cube_side"].is_number() && j["search_cube_side"].get<double>() > 0.0, file.string(),
+                         ": key 'search_cube_side' must be a positive number");
+    s.search_cube_side = j["search_cube_side"].get<double>();
+  }
   const char* key = "contact_points_com_frame";
   QDGRASP_THROW_UNLESS(j.contains(key) && j[key].is_array() && !j[key].empty(), file.string(), ": key '", key,
                        "' must be a non-empty list of [x, y, z]");
@@ -59,6 +64,7 @@ prior::PriorSceneOptions seed_scene_options(const SeedScene& scene) {
   o.normals = prior::ContactNormals::Seed;
   o.contact_points = scene.contact_points;
   o.finder_box_override = scene.finder_box;
+  if (scene.search_cube_side > 0.0) o.search_cube_side = scene.search_cube_side;
   return o;
 }
 

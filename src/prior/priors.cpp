@@ -113,9 +113,13 @@ double RawPrior::search_cube_side(const gripper::Gripper& gripper, const geometr
   return search_cube_side(gripper, object.visual_bounds(geometry::Frame::Com));
 }
 
+double PriorScene::search_cube_side(const gripper::Gripper& gripper) const {
+  return options_.search_cube_side ? *options_.search_cube_side : RawPrior::search_cube_side(gripper, finder_box_);
+}
+
 PriorResult RawPrior::do_map(std::span<const double> genes, const PriorScene& scene,
                              const gripper::Gripper& gripper) const {
-  const double side = search_cube_side(gripper, scene.finder_box());
+  const double side = scene.search_cube_side(gripper);
   const double r = project(genes[0], 0.0, side);
   const double phi = project(genes[1], 0.0, kTwoPi);
   const double theta = project(genes[2], 0.0, std::numbers::pi);

@@ -110,7 +110,7 @@ TEST_CASE("Bad evaluation tables are errors naming the file, the line and the co
 TEST_CASE("The seed oracle's scene dump gives the seed's S_c and box", "[io][seed_scene]") {
   test::ScratchDir dir("seed_scene");
   dir.write("scene.json", R"({"object": "ycb_test", "inertial_xyz_mesh_frame": [0.01, 0, 0],
-    "cpf_box_min": [-0.1, -0.1, -0.05], "cpf_box_max": [0.1, 0.1, 0.15],
+    "cpf_box_min": [-0.1, -0.1, -0.05], "cpf_box_max": [0.1, 0.1, 0.15], "search_cube_side": 0.3,
     "contact_points_com_frame": [[0.04, 0, 0.02], [-0.04, 0, 0.02], [0, 0.03, 0.01]]})");
   const io::SeedScene s = io::read_seed_scene(dir.path / "scene.json");
   CHECK(s.object == "ycb_test");
@@ -121,6 +121,7 @@ TEST_CASE("The seed oracle's scene dump gives the seed's S_c and box", "[io][see
   const prior::PriorScene scene(mug, 0, io::seed_scene_options(s));
   CHECK(scene.contacts().size() == 3);
   CHECK(scene.finder_box().min == Vector3(-0.1, -0.1, -0.05));
+  CHECK(scene.search_cube_side(gripper::load_gripper_preset("builtin:parallel")) == 0.3);
   dir.write("bad.json", R"({"cpf_box_min": [0, 0], "cpf_box_max": [1, 1, 1], "contact_points_com_frame": [[0, 0, 0]]})");
   CHECK_THROWS_WITH(io::read_seed_scene(dir.path / "bad.json"), Catch::Contains("bad.json") && Catch::Contains("cpf_box_min"));
   dir.write("points.json", R"({"cpf_box_min": [0, 0, 0], "cpf_box_max": [1, 1, 1], "contact_points_com_frame": [[0, 0]]})");

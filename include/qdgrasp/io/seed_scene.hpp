@@ -16,6 +16,7 @@ struct SeedScene {
   Eigen::Matrix3Xd contact_points;      // S_c, COM frame
   geometry::Aabb finder_box;            // the seed's CPF box (mesh-frame numbers, used as COM-frame ones)
   geometry::Vector3 inertial_xyz = geometry::Vector3::Zero();  // the object's COM in its mesh frame
+  double search_cube_side = 0.0;        // the raw prior's L for the dumped hand (0: not in the file)
 };
 
 /// Reads a --dump-scene JSON file; throws InvalidArgument naming the file and the key.

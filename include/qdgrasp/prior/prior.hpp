@@ -64,6 +64,10 @@ struct PriorSceneOptions {
   /// An explicit finder box in COM-frame coordinates (e.g. the seed's, from the same dump),
   /// instead of the one `finder_box` computes.
   std::optional<geometry::Aabb> finder_box_override;
+  /// The raw prior's radius range L (protocol 4.1), instead of the gripper's open box + the
+  /// finder box's side (e.g. the seed's own L from the same dump, which takes the gripper's
+  /// side from pybullet's link boxes with their margins).
+  std::optional<double> search_cube_side;
 };
 
 /// The seed's finder box for an object (FinderBox::Seed): see above.
@@ -111,6 +115,9 @@ class PriorScene {
   [[nodiscard]] const geometry::TriangleBvh& surface() const noexcept { return *surface_; }
   /// The contact-point-finder box (protocol 6.1), COM-frame coordinates: see FinderBox.
   [[nodiscard]] const geometry::Aabb& finder_box() const noexcept { return finder_box_; }
+  /// L of the raw prior for `gripper`: options().search_cube_side, or RawPrior::search_cube_side
+  /// of the gripper and the finder box.
+  [[nodiscard]] double search_cube_side(const gripper::Gripper& gripper) const;
 
  private:
   std::shared_ptr<const geometry::ObjectModel> object_;
