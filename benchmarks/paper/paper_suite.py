@@ -84,16 +84,19 @@ def coverage_at(points, x):
     return best
 
 
-def position_key(row):
+def position_key(row, axes=("x", "y", "z")):
     """A CSV row's x, y, z rounded as protocol 11 does (numpy around(., 2): half to even)."""
-    return tuple(round(float(row[a]) * 100) for a in ("x", "y", "z"))
+    return tuple(round(float(row[a]) * 100) for a in axes)
+
+
+COM_AXES = ("com_x", "com_y", "com_z")  # grasps.csv's COM-frame position: the frame of the seed's S_G
 
 
 def profile(run_dir):
     """What a run's evaluations bought, from one read of its grasps.csv (every grasp that reached
     the object): the rounded positions of its successes per generation, their nu, the number of
     successes, of rows and of distinct genomes among the rows."""
-    by_generation, nus, successes, rows, genomes = {}, [], 0, 0, set()
+    by_generation, com_by_generation, nus, successes, rows, genomes = {}, {}, [], 0, 0, set()
     with open(os.path.join(run_dir, "grasps.csv")) as f:
         for r in csv.DictReader(f):
             rows += 1
@@ -101,9 +104,11 @@ def profile(run_dir):
             if r["success"] == "1":
                 successes += 1
                 by_generation.setdefault(int(r["generation"]), set()).add(position_key(r))
+                com_by_generation.setdefault(int(r["generation"]), set()).add(position_key(r, COM_AXES))
                 if r["nu"]:
                     nus.append(float(r["nu"]))
-    return {"keys": set().union(*by_generation.values()), "by_generation": by_generation, "nus": nus,
+    return {"keys": set().union(*by_generation.values()), "by_generation": by_generation,
+            "com_by_generation": com_by_generation, "nus": nus,
             "successes": successes, "rows": rows, "distinct": len(genomes)}
 
 
@@ -121,6 +126,15 @@ def complete(run_dir, method, seed, budget):
 def reference_keys(path):
     with open(path) as f:
         return {position_key(r) for r in csv.DictReader(f)}
+
+
+def curve_against(profile_, points, reference, key="by_generation"):
+    """cvg of a fixed reference after every generation of a run: [(valid evaluations, cvg)]."""
+    found, curve = set(), []
+    for generation, e, _ in points:
+        found |= profile_[key].get(generation, set())
+        curve.append((e, len(found & reference) / max(len(reference), 1)))
+    return curve
 
 
 def variants(method, mode):
@@ -151,6 +165,8 @@ def main():
     ap.add_argument("--assets", default="../shared/assets")
     ap.add_argument("--out", default="build/paper", help="runs, curves and results.md go here")
     ap.add_argument("--reference-dir", help="reuse <dir>/<hand>/<object>/reference.csv")
+    ap.add_argument("--seed-references", default="../shared/reference_sets",
+                    help="the seed's published S_G, <dir>/<hand>/<object>.csv in the COM frame: a third yardstick")
     ap.add_argument("--hands", nargs="+")
     ap.add_argument("--objects", nargs="+")
     ap.add_argument("--methods", nargs="+", default=METHODS)
@@ -263,20 +279,22 @@ def main():
             # A second yardstick: the pooled reference, S_G united with every success of every run of
             # this pair, so a method is not judged only against what me_scs / approach_me_scs found.
             pooled = reference_keys(reference).union(*[p["keys"] for row in pair_rows for p in row["profiles"]])
+            seed_csv = os.path.join(args.seed_references, hand, obj + ".csv")
+            seed_reference = reference_keys(seed_csv) if os.path.isfile(seed_csv) else None
             at = min(n for row in pair_rows for n in row["valid"])  # one evaluation count for every method
             for row in pair_rows:
                 profiles, points = row.pop("profiles"), row.pop("points")
                 values = [interpolate([(e, v) for _, e, v in p], at) for p in points]
                 row["cvg_mean"], row["cvg_sd"], row["at"] = statistics.mean(values), statistics.pstdev(values), at
-                values = []
-                for prof, pts in zip(profiles, points):
-                    found, curve = set(), []
-                    for generation, e, _ in pts:
-                        found |= prof["by_generation"].get(generation, set())
-                        curve.append((e, len(found) / max(len(pooled), 1)))
-                    values.append(interpolate(curve, at))
+                values = [interpolate(curve_against(prof, pts, pooled), at) for prof, pts in zip(profiles, points)]
                 row["pooled_mean"], row["pooled_sd"] = statistics.mean(values), statistics.pstdev(values)
                 row["pooled_size"] = len(pooled)
+                # A third yardstick: the seed's own published S_G (COM frame), when there is one.
+                if seed_reference:
+                    values = [interpolate(curve_against(prof, pts, seed_reference, "com_by_generation"), at)
+                              for prof, pts in zip(profiles, points)]
+                    row["seed_mean"], row["seed_sd"] = statistics.mean(values), statistics.pstdev(values)
+                    row["seed_size"] = len(seed_reference)
                 # Per valid evaluation: successes, new successful positions; duplicates among the
                 # grasps that reached the object (the seed's random-baseline loop makes them).
                 row["success_rate"] = statistics.mean(p["successes"] / max(n, 1) for p, n in zip(profiles, row["valid"]))
@@ -376,15 +394,19 @@ def main():
                      cpu, os.cpu_count() or 1, run_seconds[0], time.time() - started),
              "", "cvg(G) at one count of valid evaluations for every method of a hand and object (the "
              "smallest count at which a run ended; between generations read linearly), against S_G and "
-             "against the pooled S_G (S_G united with every success of every run of that hand and object); "
+             "against the pooled S_G (S_G united with every success of every run of that hand and object) and "
+             "against the seed's own published S_G (../shared/reference_sets, COM frame); "
              "mean +- sd over seeds. s per run and evals/s (all evaluations, overlaps included) are for the "
              "whole run.", "",
-             "| hand | object | method | cvg(G) | vs pooled S_G (size) | at valid evals | s per run | evals/s |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| hand | object | method | cvg(G) | vs pooled S_G (size) | vs the seed's S_G (size) | at valid evals | "
+             "s per run | evals/s |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for row in table:
-        lines.append("| %s | %s | %s | %.3f +- %.3f | %.3f +- %.3f (%d) | %d | %.0f | %.0f |" % (
+        seed_cell = ("%.3f +- %.3f (%d)" % (row["seed_mean"], row["seed_sd"], row["seed_size"])
+                     if "seed_mean" in row else "-")
+        lines.append("| %s | %s | %s | %.3f +- %.3f | %.3f +- %.3f (%d) | %s | %d | %.0f | %.0f |" % (
             row["hand"], row["object"], row["method"], row["cvg_mean"], row["cvg_sd"], row["pooled_mean"],
-            row["pooled_sd"], row["pooled_size"], row["at"], row["wall"], row["evals_per_s"]))
+            row["pooled_sd"], row["pooled_size"], seed_cell, row["at"], row["wall"], row["evals_per_s"]))
     lines += ["", "What the evaluations bought (means over seeds): successes per valid evaluation, distinct "
               "successful 1 cm positions per 1,000 valid evaluations, and the share of the grasps that "
               "reached the object that repeat an earlier genome.", "",
