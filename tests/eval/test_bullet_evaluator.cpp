@@ -456,3 +456,32 @@ TEST_CASE("Shake trajectories and verdicts match the seed's pybullet (Panda / bo
     }
   }
 }
+
+TEST_CASE("Overlap within Bullet's margins, as the seed's test sees it (Panda / bowl)", "[eval][bullet][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): margin overlap check skipped");
+    return;
+  }
+  const auto panda = shared_hand(*assets, "panda_2f");
+  const auto bowl = shared_object(*assets, "bowl");
+  eval::BulletOptions exact;
+  exact.overlap_margin = 0.0;
+  const eval::BulletEvaluator seed_rule(panda, bowl), penetration_only(panda, bowl, exact);
+  // Poses (COM frame) the seed oracle calls overlapping with contact distances of -0.55, -1.87
+  // and -1.15 mm: the hulls are 1.5, 0.1 and 0.9 mm apart, inside their two 1 mm margins.
+  const std::array<std::array<double, 7>, 3> poses = {{
+      {-0.0076814282077213684, -0.1312393658517162, 0.07208124169031702, 0.07611200685216318, 0.893982986133913,
+       0.4226069471377115, 0.12808103351773648},
+      {0.024267461104043646, -0.14974052223912043, 0.04451995200402367, -0.004584466035202628, 0.783625938338649,
+       0.6153715409935218, -0.08501316350602617},
+      {0.008610053942180706, -0.13935859447700455, 0.05851304790014739, -0.1364599811377138, 0.8396353188120002,
+       0.5100430415306076, 0.12746490002181926},
+  }};
+  for (const auto& v : poses) {
+    const Isometry3 p =
+        pose(Vector3(v[0], v[1], v[2]), Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix());
+    CHECK(seed_rule.evaluate(request(grasp_at(p))).status == eval::Status::Overlap);
+    CHECK(penetration_only.evaluate(request(grasp_at(p))).status != eval::Status::Overlap);
+  }
+}

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <numbers>
 
 #include "../geometry/test_support.hpp"
@@ -236,4 +237,34 @@ TEST_CASE("Genome sizes of the preset hands (protocol 5)", "[prior][assets]") {
     CHECK(raw.genome_size(g) == size - 1);
   }
   CHECK(AntipodalPrior().genome_size(gripper::load_gripper_preset("panda_2f", options)) == 4);
+}
+
+TEST_CASE("The seed's normal rule reproduces the seed's normals at near-ties (Panda / bowl)", "[prior][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): seed normal check skipped");
+    return;
+  }
+  const auto bowl = std::make_shared<const geometry::ObjectModel>(
+      geometry::load_object((*assets / "objects/bowl/bowl.urdf").string()));
+  // Contact points of the seed's S_c (COM frame) and the normals the seed oracle reported: each
+  // lies near two coincident, oppositely wound V-HACD faces, where the seed's distance arithmetic
+  // (no fused multiply-add) decides; an exact closest-point routine picked the other face on all
+  // six.
+  const std::array<std::pair<Vector3, Vector3>, 6> cases = {{
+      {{0.027775460623476328, -0.06176367078237894, 0.006306079436299475}, {1, 0, 0}},
+      {{-0.06775313139813875, -0.010642933697012483, 0.008238724104643672}, {0, -1, 0}},
+      {{-0.05777924908349956, -0.009918978239350403, -0.009962183413895685}, {0, -1, 0}},
+      {{-0.06971579946443233, 0.02120949691514101, 0.02192491581297254}, {0, 0, -1}},
+      {{-0.03768120929243443, 0.0638145425788242, 0.023723529578844528}, {0, 0, 1}},
+      {{0.02850598806847464, -0.052901489568282355, -0.0062737211886261315}, {1, 0, 0}},
+  }};
+  PriorSceneOptions given;
+  given.contact_points.resize(3, Eigen::Index(cases.size()));
+  for (std::size_t i = 0; i < cases.size(); ++i) given.contact_points.col(Eigen::Index(i)) = cases[i].first;
+  const PriorScene scene(bowl, 0, given);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    INFO("case " << i << ": normal " << scene.contacts().normal(i).transpose());
+    CHECK((scene.contacts().normal(i) - cases[i].second).norm() < 1e-9);
+  }
 }
