@@ -342,6 +342,11 @@ TEST_CASE("Bullet inertias follow pybullet's rule (protocol 2, 3.3, 7.1)", "[eva
   near(evaluator.inertia_of("panda_leftfinger"), Vector3(3.9e-6, 3.6e-6, 1.5e-6));
   near(evaluator.inertia_of("object"), Vector3(0.000401, 0.000404, 0.000706));
   near(evaluator.inertia_of("base_link4"), Vector3(6.7e-7, 6.7e-7, 6.7e-7));
+  // A link without <inertial> (the Barrett's hand_base_link, shapeless): mass 1 and the empty
+  // compound's box inertia, as pybullet's getDynamicsInfo reports, not the (1, 1, 1) its warning
+  // announces.
+  const eval::BulletEvaluator barrett(shared_hand(*assets, "bh280"), shared_object(*assets, "bowl"));
+  near(barrett.inertia_of("hand_base_link"), Vector3(6.67e-7, 6.67e-7, 6.67e-7));
 }
 
 TEST_CASE("Barrett spread genes set the spread joints (protocol 7.3)", "[eval][bullet][assets]") {

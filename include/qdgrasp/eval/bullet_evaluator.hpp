@@ -113,7 +113,7 @@ class BulletEvaluator final : public Evaluator {
   [[nodiscard]] bool bullet_penetrates(const prior::Grasp& grasp) const;
 
   /// Inertia diagonal Bullet uses for a hand link (by name) or, with "object", the object:
-  /// pybullet's rule (box inertia of the collision AABB, or (1, 1, 1) without <inertial>).
+  /// pybullet's rule (box inertia of the collision AABB; mass 1 without <inertial>).
   [[nodiscard]] Vector3 inertia_of(const std::string& link_or_object) const;
 
   /// Bullet's scalar type in this build: 8 (double, BT_USE_DOUBLE_PRECISION) or 4 (float).

@@ -174,10 +174,11 @@ void delete_compound(btCompoundShape* compound) {
   delete compound;
 }
 
-/// pybullet's inertia rule (protocol 2, 3.1): box inertia of the collision compound's AABB for
-/// a link with <inertial>, (1, 1, 1) without one.
-btVector3 pybullet_inertia(btCompoundShape& compound, double mass, bool has_inertial) {
-  if (!has_inertial) return {1, 1, 1};
+/// pybullet's inertia rule (protocol 2, 3.1): the box inertia of the link compound's AABB, for
+/// every link. A link without <inertial> gets mass 1, and its inertia from the (possibly empty)
+/// compound too: pybullet's warning says "inertia 1,1,1", but measured with getDynamicsInfo the
+/// Barrett's shapeless mount and hand_base links have 6.67e-7, the empty compound's box.
+btVector3 pybullet_inertia(btCompoundShape& compound, double mass) {
   btVector3 inertia(0, 0, 0);
   compound.calculateLocalInertia(btScalar(mass), inertia);
   return inertia;
@@ -406,7 +407,7 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   {
     btCompoundShape* compound = s.object_compound();
     compounds.push_back(compound);
-    const btVector3 inertia = pybullet_inertia(*compound, s.object->mass, true);
+    const btVector3 inertia = pybullet_inertia(*compound, s.object->mass);
     object = std::make_unique<btMultiBody>(0, btScalar(s.object->mass), inertia, false, false);
     object->setBaseWorldTransform(btTransform::getIdentity());
     object->finalizeMultiDof();
@@ -425,7 +426,7 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   const int n = int(s.links.size());
   {
     btCompoundShape* root_compound = make_compound({}, s.root.inertial, kUrdfMargin);
-    const btVector3 root_inertia = pybullet_inertia(*root_compound, s.root.mass, s.root.has_inertial);
+    const btVector3 root_inertia = pybullet_inertia(*root_compound, s.root.mass);
     delete_compound(root_compound);
     hand = std::make_unique<btMultiBody>(n, btScalar(s.root.mass), root_inertia, true, false);
   }
@@ -435,7 +436,7 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
     const LinkData& l = s.links[std::size_t(i)];
     const LinkData& parent = l.parent < 0 ? s.root : s.links[std::size_t(l.parent)];
     btCompoundShape* compound = make_compound(l.shapes, l.inertial, kUrdfMargin);
-    const btVector3 inertia = pybullet_inertia(*compound, l.mass, l.has_inertial);
+    const btVector3 inertia = pybullet_inertia(*compound, l.mass);
     // Every link gets a collider, an empty compound where the URDF has no shape, as pybullet
     // gives it (URDF2Bullet). An empty compound touches nothing, but it carries the island tag
     // through which Bullet solves the link's joint motor: a motor whose link and parent link both
@@ -745,12 +746,12 @@ Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
   btVector3 inertia;
   if (name == "object") {
     compound = s.object_compound();
-    inertia = pybullet_inertia(*compound, s.object->mass, true);
+    inertia = pybullet_inertia(*compound, s.object->mass);
   } else {
     const auto it = std::find_if(s.links.begin(), s.links.end(), [&](const LinkData& l) { return l.name == name; });
     QDGRASP_THROW_UNLESS(it != s.links.end(), "inertia_of: no link '", name, "' in ", s.gripper->description.name);
     compound = make_compound(it->shapes, it->inertial, kUrdfMargin);
-    inertia = pybullet_inertia(*compound, it->mass, it->has_inertial);
+    inertia = pybullet_inertia(*compound, it->mass);
   }
   delete_compound(compound);
   return eigen(inertia);
