@@ -250,11 +250,10 @@ void RunConfig::validate() const {
 
 prior::PriorSceneOptions RunConfig::scene_options() const {
   validate();
-  prior::PriorSceneOptions o = contact_points.empty() ? prior::PriorSceneOptions{} : seed_scene_options(read_seed_scene(contact_points));
-  if (contact_points.empty()) {
-    o.finder_box = finder_box == "seed" ? prior::FinderBox::Seed : prior::FinderBox::Object;
-    o.normals = contact_normals == "seed" ? prior::ContactNormals::Seed : prior::ContactNormals::Surface;
-  }
+  if (!contact_points.empty()) return seed_scene_options(read_seed_scene(contact_points));
+  prior::PriorSceneOptions o;
+  o.finder_box = finder_box == "seed" ? prior::FinderBox::Seed : prior::FinderBox::Object;
+  o.normals = contact_normals == "seed" ? prior::ContactNormals::Seed : prior::ContactNormals::Surface;
   return o;
 }
 

@@ -73,6 +73,16 @@ class SurfaceSamples {
   }
   static constexpr std::uint32_t kNoTriangle = 0xffffffffu;
 
+  /// The same samples (and their nearest-sample index, shared) with other normals, e.g. those of
+  /// nearest_triangle_normals.
+  [[nodiscard]] SurfaceSamples with_normals(Eigen::Matrix3Xd normals) const {
+    QDGRASP_THROW_UNLESS(normals.cols() == normals_.cols() && normals.allFinite(), "SurfaceSamples::with_normals: ",
+                         normals.cols(), " finite normals needed, one per sample (", normals_.cols(), ")");
+    SurfaceSamples out = *this;
+    out.normals_ = std::move(normals);
+    return out;
+  }
+
   [[nodiscard]] std::size_t size() const noexcept { return triangles_.size(); }
   [[nodiscard]] const Eigen::MatrixXd& points() const noexcept { return index_->points; }
   [[nodiscard]] const Eigen::Matrix3Xd& normals() const noexcept { return normals_; }

@@ -101,10 +101,10 @@ class PriorScene {
                    : geometry::default_sample_count(object_->visual);
       Rng rng = Rng::stream(seed, "contact-points");
       geometry::SurfaceSamples drawn(object_->visual, std::max<std::size_t>(count, 1), rng);
-      contacts_ = options_.normals == ContactNormals::Surface
-                      ? std::make_shared<const geometry::SurfaceSamples>(std::move(drawn))
-                      : std::make_shared<const geometry::SurfaceSamples>(
-                            drawn.points(), geometry::nearest_triangle_normals(drawn.points(), object_->collision_parts));
+      contacts_ = std::make_shared<const geometry::SurfaceSamples>(
+          options_.normals == ContactNormals::Surface
+              ? std::move(drawn)
+              : drawn.with_normals(geometry::nearest_triangle_normals(drawn.points(), object_->collision_parts)));
     }
     surface_ = std::make_shared<const geometry::TriangleBvh>(object_->visual);
   }

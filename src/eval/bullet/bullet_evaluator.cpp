@@ -110,7 +110,6 @@ struct LinkData {
   int parent = -1;  // Bullet link index, -1 = the fixed base
   JointType type = JointType::Fixed;
   double mass = 1.0;
-  bool has_inertial = false;
   Isometry3 inertial = Isometry3::Identity();      // COM frame in the link frame
   Isometry3 joint_origin = Isometry3::Identity();  // joint frame in the parent link frame
   Vector3 axis = Vector3::UnitX();
@@ -241,18 +240,16 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
   const gripper::HandModel& hand = gripper->hand;
   collision_model = std::make_shared<const CollisionModel>(hand, *object);
 
-  // Mount chain: the URDF's own when it is the seed's 6-DoF chain (its link masses and
-  // <inertial> flags shape the shakes), else a synthetic one like the Panda URDF's (1 kg links).
+  // Mount chain: the URDF's own when it is the seed's 6-DoF chain (its link masses shape the
+  // shakes; a link without <inertial> weighs 1 kg, as in pybullet), else a synthetic one like the Panda URDF's (1 kg links).
   mount_from_urdf = is_seed_mount_chain(hand);
   if (mount_from_urdf) {
     const auto& root_link = hand.mount_links.front();
     root.name = root_link.name;
     root.mass = root_link.has_inertial ? root_link.mass : 1.0;
-    root.has_inertial = root_link.has_inertial;
     root.inertial = root_link.inertial_origin;
   } else {
     root.name = "mount_base";
-    root.has_inertial = true;
   }
   for (int k = 0; k < 6; ++k) {
     LinkData l;
@@ -265,13 +262,11 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
       if (k < 5) {
         const auto& ml = hand.mount_links[std::size_t(k) + 1];
         l.name = ml.name;
-        l.has_inertial = ml.has_inertial;
         l.mass = ml.has_inertial ? ml.mass : 1.0;
         l.inertial = ml.inertial_origin;
       }
     } else {
       l.name = "mount_" + std::to_string(k);
-      l.has_inertial = true;
     }
     links.push_back(std::move(l));
   }
@@ -284,7 +279,6 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     bullet_of_hand_link[h] = index;
     l.name = src.name;
     l.hand_link = int(h);
-    l.has_inertial = src.has_inertial;
     l.mass = src.has_inertial ? src.mass : 1.0;
     l.inertial = src.inertial_origin;
     for (const auto& s : src.collision) l.shapes.push_back(shape_data(s));
@@ -469,7 +463,6 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   hand->finalizeMultiDof();
   world->addMultiBody(hand.get());
   for (int i = 0; i < n; ++i) {
-    if (link_compounds[std::size_t(i)] == nullptr) continue;
     auto collider = std::make_unique<btMultiBodyLinkCollider>(hand.get(), i);
     collider->setCollisionShape(link_compounds[std::size_t(i)]);
     hand->getLink(i).m_collider = collider.get();
