@@ -220,6 +220,7 @@ struct EvaluateOptions {
   int synergy = 0;
   std::vector<double> init_joints;
   bool json = false;
+  std::string trace;  // single-pose form: a CSV of the state after every Bullet step
   // Batch form: a table of poses or genomes in, a table of outcomes out (io/evaluation_table.hpp).
   std::string poses, genomes, out;
   std::string method = "contact_me_scs";
@@ -265,6 +266,38 @@ int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
   return 0;
 }
 
+/// `evaluate --trace`: one row per Bullet step, to compare with the seed's pybullet step by step
+/// (benchmarks/fidelity/trace.py records the same columns on the seed's side).
+void write_trace(const std::string& path, const std::vector<eval::StepRecord>& records, const gripper::Gripper& hand) {
+  std::ofstream f(path);
+  QDGRASP_THROW_UNLESS(f.good(), "--trace: cannot write '", path, "'");
+  f << "step,phase,mount_x,mount_y,mount_z,mount_rx,mount_ry,mount_rz";
+  for (const auto& j : hand.hand.joints) {
+    if (j.q_index >= 0) f << ",q_" << j.name;
+  }
+  f << ",obj_x,obj_y,obj_z,obj_qx,obj_qy,obj_qz,obj_qw,hand_points,finger_points,manifolds,points\n";
+  char buf[64];
+  const auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, ",%.17g", v);
+    f << buf;
+  };
+  for (const auto& r : records) {
+    f << r.step << ',' << r.phase;
+    for (int k = 0; k < 6; ++k) num(r.mount[k]);
+    for (const auto& j : hand.hand.joints) {
+      if (j.q_index >= 0) num(r.joints[j.q_index]);
+    }
+    const Eigen::Quaterniond q(r.object.rotation());
+    for (int k = 0; k < 3; ++k) num(r.object.translation()[k]);
+    num(q.x());
+    num(q.y());
+    num(q.z());
+    num(q.w());
+    f << ',' << r.hand_points << ',' << r.finger_points << ',' << r.manifolds << ',' << r.points << '\n';
+  }
+  QDGRASP_THROW_UNLESS(f.good(), "--trace: writing '", path, "' failed");
+}
+
 int evaluate(const EvaluateOptions& o) {
   const Scene scene = load_scene(o.hand, o.object, o.assets);
   if (!o.poses.empty() || !o.genomes.empty()) return evaluate_batch(o, scene);
@@ -287,6 +320,7 @@ int evaluate(const EvaluateOptions& o) {
   for (std::size_t i = 0; i < o.init_joints.size(); ++i) grasp.initial_joints.push_back({genes[i].q_index, o.init_joints[i]});
   const eval::BulletEvaluator evaluator(scene.hand, scene.object);
   const eval::EvaluationResult r = evaluator.evaluate({grasp, 0});
+  if (!o.trace.empty()) write_trace(o.trace, evaluator.trace(grasp), *scene.hand);
   nlohmann::json shakes = nlohmann::json::array();
   for (const auto& s : r.shakes) {
     shakes.push_back({{"name", s.name}, {"survived", s.survived}, {"targets_done", s.targets_done}, {"steps", s.steps},
@@ -454,6 +488,7 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--synergy", eo.synergy, "synergy index")->capture_default_str();
   eval_cmd->add_option("--init-joints", eo.init_joints, "start values of the gene joints (Barrett spread)");
   eval_cmd->add_flag("--json", eo.json, "one JSON line");
+  eval_cmd->add_option("--trace", eo.trace, "single pose: write the state after every Bullet step to this CSV");
 
   std::string list_assets = "../shared/assets";
   CLI::App* list_cmd = app.add_subcommand("list", "hands, objects and methods");

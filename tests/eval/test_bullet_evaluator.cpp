@@ -462,6 +462,66 @@ TEST_CASE("Shake trajectories and verdicts match the seed's pybullet (Panda / bo
   }
 }
 
+TEST_CASE("The solver visits contacts as pybullet's does: fitness of grasps the seed's code rates", "[eval][bullet][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): seed fitness comparison skipped");
+    return;
+  }
+  // Seed poses (COM frame, x y z qx qy qz qw) of uniform contact genomes on the banana and the
+  // fitness ../shared/seed-oracle (--fresh) gave them. Each was rated differently before the
+  // evaluator sorted contact manifolds by link, as pybullet's deterministicOverlappingPairs
+  // does, and ordered its constraints as pybullet does (docs/fidelity.md, cause 7).
+  struct Case {
+    const char* hand;
+    std::array<double, 7> pose;
+    int fitness;
+  };
+  const Case cases[] = {
+      {"panda_2f", {0.08239224309833812, -0.0662237821686711, 0.012801404837820395, -0.2985381042850629, 0.7056378341660913, 0.602851646795246, -0.22253120958537187}, 1},
+      {"panda_2f", {-0.05374520798376918, 0.07201171310857003, 0.050958424806372256, 0.3372971109497054, -0.7819452713191539, 0.48900068640124195, 0.18886656746420508}, 0},
+      {"panda_2f", {0.024723564946618568, -0.011263881534437645, 0.09982958223787192, 0.33973828416024254, -0.9179549280950902, -0.14374995811668237, 0.1458512866012649}, 2},
+      {"robotiq_2f", {-0.1051776862230995, -0.1169853147157874, 0.12094876331482429, 0.42250471865240113, 0.8217075108586531, 0.3789753088278659, 0.051616321195483365}, 1},
+      {"robotiq_2f", {-0.035457344916424265, -0.009041379218295053, 0.12478294907751669, -0.30087140379600036, -0.9510528804758903, 0.06284409263933245, 0.03202244426453192}, 1},
+      {"robotiq_2f", {-0.12896016653950132, -0.041913343656105474, 0.07152312021872381, 0.7218257570115765, -0.41024239786641364, 0.37096514005825953, -0.4159971350490717}, 0},
+  };
+  const auto banana = shared_object(*assets, "banana");
+  for (const Case& c : cases) {
+    const eval::BulletEvaluator evaluator(shared_hand(*assets, c.hand), banana);
+    const Isometry3 p = pose(Vector3(c.pose[0], c.pose[1], c.pose[2]),
+                             Eigen::Quaterniond(c.pose[6], c.pose[3], c.pose[4], c.pose[5]).normalized().toRotationMatrix());
+    const auto r = evaluator.evaluate(request(grasp_at(p)));
+    INFO(c.hand << " pose x " << c.pose[0]);
+    REQUIRE(r.status == eval::Status::Grasped);
+    CHECK(r.fitness == c.fitness);
+  }
+}
+
+TEST_CASE("A trace records every step of the evaluation it repeats", "[eval][bullet][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): trace check skipped");
+    return;
+  }
+  const eval::BulletEvaluator evaluator(shared_hand(*assets, "panda_2f"), shared_object(*assets, "banana"));
+  const Isometry3 p = pose(Vector3(0.024723564946618568, -0.011263881534437645, 0.09982958223787192),
+                           Eigen::Quaterniond(0.1458512866012649, 0.33973828416024254, -0.9179549280950902,
+                                              -0.14374995811668237).normalized().toRotationMatrix());
+  const auto r = evaluator.evaluate(request(grasp_at(p)));
+  const auto trace = evaluator.trace(grasp_at(p));
+  REQUIRE(r.status == eval::Status::Grasped);
+  REQUIRE(int(trace.size()) == r.steps);
+  CHECK(trace.front().phase == "settle");
+  CHECK(trace[1].phase == "closing");
+  CHECK(trace[101].phase == "translation 0");
+  CHECK(trace.back().phase == "rotation 2");
+  CHECK(trace[100].joints == r.joints_after);  // the state after closing, bit for bit
+  CHECK(trace[100].finger_points > 0);
+  CHECK(!trace[100].manifolds.empty());
+  // an overlapping pose is not simulated
+  CHECK(evaluator.trace(grasp_at(pose(Vector3::Zero(), Eigen::Matrix3d::Identity()))).empty());
+}
+
 TEST_CASE("Overlap within Bullet's margins, as the seed's test sees it (Panda / bowl)", "[eval][bullet][assets]") {
   const auto assets = test::shared_assets();
   if (!assets) {

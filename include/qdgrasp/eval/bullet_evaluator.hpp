@@ -91,6 +91,25 @@ struct BulletOptions {
   void validate() const;
 };
 
+/// The state after one Bullet step of an evaluation (BulletEvaluator::trace): for comparing the
+/// dynamics with another simulator (the seed's pybullet) step by step, to find where they part.
+struct StepRecord {
+  int step = 0;            // 1-based, over the whole evaluation
+  std::string phase;       // "settle" (the seed's step after teleporting), "closing", "<shake> <target 0..2>"
+  Eigen::VectorXd mount;   // the six mount joints (translation x, y, z in m; rotation x, y, z in rad)
+  Eigen::VectorXd joints;  // the hand's joints, in HandModel order
+  Isometry3 object;        // the object's COM pose in the COM frame (identity at the start)
+  int hand_points = 0;     // contact-manifold points between the hand and the object (pybullet's
+  int finger_points = 0;   // getContactPoints count), and those on finger links
+  /// The contact manifolds in the dispatcher's order (the order pybullet's getContactPoints
+  /// lists them): "link:points" joined by ';' (hand links by name, "base" for the hand's root).
+  std::string manifolds;
+  /// Every contact point, manifold by manifold: "link distance nx ny nz px py pz impulse" joined by
+  /// ';' (normal from the object to the hand, point on the hand, both in the COM frame; the
+  /// normal impulse of this step), pybullet's getContactPoints fields.
+  std::string points;
+};
+
 class BulletEvaluator final : public Evaluator {
  public:
   BulletEvaluator(std::shared_ptr<const gripper::Gripper> gripper, std::shared_ptr<const geometry::ObjectModel> object,
@@ -111,6 +130,10 @@ class BulletEvaluator final : public Evaluator {
   /// Bullet collision pass, report whether any contact has a negative distance. For comparing
   /// the FCL pre-check with Bullet; evaluate() does not use it.
   [[nodiscard]] bool bullet_penetrates(const prior::Grasp& grasp) const;
+
+  /// The nominal trial of evaluate() (no domain randomisation), recording the state after every
+  /// Bullet step; empty when the pre-check finds an overlap. Same dynamics as evaluate().
+  [[nodiscard]] std::vector<StepRecord> trace(const prior::Grasp& grasp) const;
 
   /// Inertia diagonal Bullet uses for a hand link (by name) or, with "object", the object:
   /// pybullet's rule (box inertia of the collision AABB; mass 1 without <inertial>).

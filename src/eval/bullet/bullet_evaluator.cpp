@@ -258,7 +258,13 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     l.type = k < 3 ? JointType::Prismatic : JointType::Revolute;
     l.axis = Vector3::Unit(k % 3);
     if (mount_from_urdf) {
-      l.joint_origin = hand.mount_joints[std::size_t(k)].origin;
+      const gripper::Joint& j = hand.mount_joints[std::size_t(k)];
+      l.joint_origin = j.origin;
+      // pybullet gives the virtual joints their URDF limits (+-100 .. 1000, never reached); the
+      // constraints still count, for the order in which the solver visits the motors (below).
+      l.limited = j.lower <= j.upper;
+      l.lower = j.lower;
+      l.upper = j.upper;
       if (k < 5) {
         const auto& ml = hand.mount_links[std::size_t(k) + 1];
         l.name = ml.name;
@@ -349,7 +355,15 @@ struct BulletEvaluator::Workspace {
   void position_control(int link, double target, double kp, double kd, double max_velocity, double force) const;
   struct Contacts {
     bool hand = false, finger = false, penetrating = false;
+    int hand_points = 0, finger_points = 0;
   };
+  /// The hand's collider of a manifold (nullptr if the hand is not in it); whether it is body 0.
+  [[nodiscard]] const btMultiBodyLinkCollider* hand_side(const btPersistentManifold& manifold,
+                                                         bool* hand_is_body0 = nullptr) const;
+  [[nodiscard]] std::string link_name(const btMultiBodyLinkCollider& collider) const;
+  /// StepRecord::manifolds and StepRecord::points of the current contacts.
+  [[nodiscard]] std::string manifold_list() const;
+  [[nodiscard]] std::string point_list() const;
   [[nodiscard]] Contacts contacts() const;
   [[nodiscard]] bool state_ok() const;
   [[nodiscard]] Eigen::VectorXd joints() const;
@@ -389,12 +403,16 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   info.m_warmstartingFactor = 0.1;
   info.m_leastSquaresResidualThreshold = btScalar(1e-7);
   info.m_timeStep = btScalar(opt.time_step);
-  // The seed sets deterministicOverlappingPairs (pairs sorted by proxy id before dispatch) to make
-  // pybullet's DBVT pair order reproducible. Here the order is already a function of the
-  // evaluation alone (exact broad phase, pair cache emptied at every reset), and the sort costs
-  // one heap allocation per step, which with glibc's malloc cut the 2-thread speed-up from 1.82x
-  // to 1.60x (qdgrasp_bench_eval, Panda / bowl): it stays off.
-  world->getDispatchInfo().m_deterministicOverlappingPairs = false;
+  // The seed sets deterministicOverlappingPairs (protocol 2), and it does more than sort the
+  // pairs before dispatch: the island manager then drops empty manifolds and sorts the contact
+  // manifolds by the bodies' broad-phase ids (btPersistentManifoldSortPredicateDeterministic), so
+  // pybullet's solver visits the contacts link by link, in link order. Without it the manifolds
+  // keep their creation order, permuted by an unstable quick sort that counts the empty ones too.
+  // The solver's 50 iterations do not converge on these hands (the mount links weigh 1 kg with
+  // inertias of 7e-7), so the visiting order shapes every grasp: with the flag, fitness agreement
+  // with the seed went from 88% to 94% on Panda / bowl, 94% to 100% on Panda / banana and 83% to
+  // 99% on Robotiq / banana (docs/fidelity.md, cause 7). It costs a sort of the pair array per step.
+  world->getDispatchInfo().m_deterministicOverlappingPairs = true;
 
   // Object first (the seed loads it before the gripper): a floating-base multibody without
   // links, its collider the compound of the convex parts.
@@ -469,21 +487,27 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
     world->addCollisionObject(collider.get(), kHandGroup, kObjectGroup);
     colliders.push_back(std::move(collider));
   }
-  // pybullet gives every revolute / prismatic joint a velocity motor (createJointMotors) and a
-  // limit constraint when lower <= upper. The mount joints' limits (+-100 .. 1000) are never
-  // reached, and a limit row that is never active applies no impulse, so they are left out.
+  // pybullet's constraints, in pybullet's order: URDF2Bullet adds a joint-limit constraint for
+  // every joint with lower <= upper (the mount's +-100 .. 1000 included, never reached) while it
+  // builds the links, then createJointMotors gives every revolute / prismatic joint a velocity
+  // motor. The solver visits them in the world's order (after an island sort that keeps it a
+  // function of the order), and it does not converge (above), so the order shows: with motors
+  // first and limits interleaved, the Barrett's spread joints crept 4e-5 rad during free
+  // closing, where pybullet's and these hold still.
   motors.resize(std::size_t(n));
+  for (int i = 0; i < n; ++i) {
+    const LinkData& l = s.links[std::size_t(i)];
+    if (l.type == JointType::Fixed || !l.limited) continue;
+    limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(hand.get(), i, btScalar(l.lower), btScalar(l.upper)));
+    world->addMultiBodyConstraint(limits.back().get());
+    limits.back()->finalizeMultiDof();
+  }
   for (int i = 0; i < n; ++i) {
     const LinkData& l = s.links[std::size_t(i)];
     if (l.type == JointType::Fixed) continue;
     motors[std::size_t(i)] = std::make_unique<btMultiBodyJointMotor>(hand.get(), i, 0, btScalar(0), btScalar(1));
     world->addMultiBodyConstraint(motors[std::size_t(i)].get());
     motors[std::size_t(i)]->finalizeMultiDof();
-    if (l.limited) {
-      limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(hand.get(), i, btScalar(l.lower), btScalar(l.upper)));
-      world->addMultiBodyConstraint(limits.back().get());
-      limits.back()->finalizeMultiDof();
-    }
   }
   for (auto& c : colliders) c->setActivationState(DISABLE_DEACTIVATION);
 }
@@ -573,6 +597,20 @@ void BulletEvaluator::Workspace::reset(const Isometry3& base_pose, const Eigen::
   object->wakeUp();
 }
 
+const btMultiBodyLinkCollider* BulletEvaluator::Workspace::hand_side(const btPersistentManifold& manifold,
+                                                                     bool* hand_is_body0) const {
+  const auto* a = btMultiBodyLinkCollider::upcast(manifold.getBody0());
+  const auto* b = btMultiBodyLinkCollider::upcast(manifold.getBody1());
+  const bool first = a != nullptr && a->m_multiBody == hand.get();
+  if (hand_is_body0 != nullptr) *hand_is_body0 = first;
+  const btMultiBodyLinkCollider* side = first ? a : b;
+  return side != nullptr && side->m_multiBody == hand.get() ? side : nullptr;
+}
+
+std::string BulletEvaluator::Workspace::link_name(const btMultiBodyLinkCollider& collider) const {
+  return collider.m_link < 0 ? std::string("base") : scene.links[std::size_t(collider.m_link)].name;
+}
+
 BulletEvaluator::Workspace::Contacts BulletEvaluator::Workspace::contacts() const {
   // pybullet's getContactPoints reports every point of every manifold, including points at a
   // small positive distance (protocol 8.1 step 7); only hand-object pairs exist here.
@@ -581,14 +619,51 @@ BulletEvaluator::Workspace::Contacts BulletEvaluator::Workspace::contacts() cons
   for (int m = 0; m < count; ++m) {
     const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
     if (manifold->getNumContacts() == 0) continue;
-    const auto* a = btMultiBodyLinkCollider::upcast(manifold->getBody0());
-    const auto* b = btMultiBodyLinkCollider::upcast(manifold->getBody1());
-    const btMultiBodyLinkCollider* hand_side = (a != nullptr && a->m_multiBody == hand.get()) ? a : b;
-    if (hand_side == nullptr || hand_side->m_multiBody != hand.get()) continue;
+    const btMultiBodyLinkCollider* link = hand_side(*manifold);
+    if (link == nullptr) continue;
     out.hand = true;
-    if (hand_side->m_link >= 0 && scene.links[std::size_t(hand_side->m_link)].finger) out.finger = true;
+    out.hand_points += manifold->getNumContacts();
+    if (link->m_link >= 0 && scene.links[std::size_t(link->m_link)].finger) {
+      out.finger = true;
+      out.finger_points += manifold->getNumContacts();
+    }
     for (int p = 0; p < manifold->getNumContacts(); ++p) {
       if (manifold->getContactPoint(p).getDistance() < 0) out.penetrating = true;
+    }
+  }
+  return out;
+}
+
+std::string BulletEvaluator::Workspace::manifold_list() const {
+  std::string out;
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    const btMultiBodyLinkCollider* link = hand_side(*manifold);
+    if (manifold->getNumContacts() == 0 || link == nullptr) continue;
+    if (!out.empty()) out += ';';
+    out += link_name(*link) + ':' + std::to_string(manifold->getNumContacts());
+  }
+  return out;
+}
+
+std::string BulletEvaluator::Workspace::point_list() const {
+  std::string out;
+  char buf[256];
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    bool hand_is_a = false;
+    const btMultiBodyLinkCollider* link = hand_side(*manifold, &hand_is_a);
+    if (link == nullptr) continue;
+    const std::string name = link_name(*link);
+    for (int p = 0; p < manifold->getNumContacts(); ++p) {
+      const btManifoldPoint& pt = manifold->getContactPoint(p);
+      // Bullet's normal points from body 1 to body 0: towards the hand when the hand is body 0.
+      const btVector3 n = hand_is_a ? pt.m_normalWorldOnB : -pt.m_normalWorldOnB;
+      const btVector3& on_hand = hand_is_a ? pt.m_positionWorldOnA : pt.m_positionWorldOnB;
+      std::snprintf(buf, sizeof buf, "%s%s %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g", out.empty() ? "" : ";", name.c_str(),
+                    double(pt.getDistance()), double(n.x()), double(n.y()), double(n.z()), double(on_hand.x()),
+                    double(on_hand.y()), double(on_hand.z()), double(pt.m_appliedImpulse));
+      out += buf;
     }
   }
   return out;
@@ -664,6 +739,8 @@ struct Trial {
   Displacement closing;
   double closing_time = 0, shaking_time = 0, stepping = 0;
   std::string message;
+  std::vector<StepRecord>* trace = nullptr;  // BulletEvaluator::trace: a record after every step
+  std::string phase;
 };
 
 }  // namespace
@@ -758,6 +835,21 @@ bool step(BulletEvaluator::Workspace& w, Trial& t) {
   w.world->stepSimulation(btScalar(w.scene.options.time_step), 0, btScalar(w.scene.options.time_step));
   t.stepping += seconds_since(start);
   ++t.steps;
+  if (t.trace != nullptr) {
+    StepRecord r;
+    r.step = t.steps;
+    r.phase = t.phase;
+    r.mount.resize(6);
+    for (int k = 0; k < 6; ++k) r.mount[k] = double(w.hand->getJointPos(k));
+    r.joints = w.joints();
+    r.object = w.object_pose();
+    const auto c = w.contacts();
+    r.hand_points = c.hand_points;
+    r.finger_points = c.finger_points;
+    r.manifolds = w.manifold_list();
+    r.points = w.point_list();
+    t.trace->push_back(std::move(r));
+  }
   if (w.state_ok()) return true;
   t.status = Status::PhysicsFailure;
   t.message = "non-finite or runaway state after " + std::to_string(t.steps) + " steps";
@@ -773,6 +865,7 @@ void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t
 
   // The seed teleports the hand and steps once before anything else (protocol 8.1 step 3); in a
   // clean state that step runs the default motors only.
+  t.phase = "settle";
   if (!step(w, t)) return;
 
   // Closing (protocol 8.1 step 6): the synergy's joints driven closed, the other actuated joints
@@ -788,6 +881,7 @@ void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t
   for (int k = 0; k < s.mount_count; ++k) {
     w.position_control(k, 0.0, opt.finger_position_gain, opt.finger_velocity_gain, opt.hold_max_velocity, d.base_hold_force);
   }
+  t.phase = "closing";
   for (int i = 0; i < opt.closing_steps; ++i) {
     if (!t.touched) t.touched = w.contacts().finger;
     if (!step(w, t)) return;
@@ -814,6 +908,7 @@ void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t
     const int steps_before = t.steps;
     r.survived = true;
     for (const double target : {shake.amplitude, -shake.amplitude, 0.0}) {
+      t.phase = shake.name + " " + std::to_string(r.targets_done);
       w.position_control(shake.mount_joint, target, shake.position_gain, shake.velocity_gain, shake.max_velocity,
                          shake.force);
       for (int i = 0; i < opt.steps_per_target; ++i) {
@@ -845,6 +940,20 @@ bool BulletEvaluator::bullet_penetrates(const prior::Grasp& grasp) const {
   Trial t;
   if (!step(*w, t)) return false;
   return w->contacts().penetrating;
+}
+
+std::vector<StepRecord> BulletEvaluator::trace(const prior::Grasp& grasp) const {
+  check_grasp(grasp);
+  const BulletOptions& opt = scene_->options;
+  const Eigen::VectorXd q = start_configuration(grasp);
+  Lease w(*scene_);
+  std::vector<StepRecord> records;
+  if (w->checker.check(grasp.base_pose, q, {false, true, opt.overlap_margin}).collides) return records;
+  w->reset(grasp.base_pose, q, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
+  Trial t;
+  t.trace = &records;
+  simulate(*w, grasp, t);
+  return records;
 }
 
 EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::uint64_t id) const {
