@@ -10,8 +10,12 @@ target_link_libraries(qdgrasp_bench_collision PRIVATE qdgrasp::pipeline CLI11::C
 install(TARGETS qdgrasp_bench_collision RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(qdgrasp_bench_eval eval/bench_eval.cpp)
-target_link_libraries(qdgrasp_bench_eval PRIVATE qdgrasp::pipeline CLI11::CLI11 qdgrasp_program_options)
+target_link_libraries(qdgrasp_bench_eval PRIVATE qdgrasp::io CLI11::CLI11 qdgrasp_program_options)
 install(TARGETS qdgrasp_bench_eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(qdgrasp_bench_io io/bench_io.cpp)
+target_link_libraries(qdgrasp_bench_io PRIVATE qdgrasp::io CLI11::CLI11 qdgrasp_program_options)
+install(TARGETS qdgrasp_bench_io RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(qdgrasp_bench_prior prior/bench_prior.cpp)
 target_link_libraries(qdgrasp_bench_prior PRIVATE qdgrasp::pipeline CLI11::CLI11 qdgrasp_program_options)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -135,17 +136,42 @@ int run(const io::RunConfig& rc, const std::string& out) {
   grasps.precision(9);
   write_csv_header(grasps, *scene.hand, Eigen::Index(search.prior().genome_size(*scene.hand)));
   stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
-           "qd_score,outcome_cells,coverage,robust_coverage\n";
+           "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
+           "evaluations_reused\n";
+  // Every evaluation of the run (--evaluations), appended batch by batch as the search makes them.
+  std::optional<io::EvaluationTableWriter> evaluations;
+  if (rc.record_evaluations) {
+    evaluations.emplace(dir / "evaluations.csv", *scene.hand, *scene.object, geometry::Frame::Com, physics.shakes,
+                        Eigen::Index(search.prior().genome_size(*scene.hand)));
+  }
+  const auto on_evaluations = [&](std::span<const pipeline::GraspRecord> batch) {
+    if (!evaluations) return;
+    for (const auto& r : batch) {
+      prior::PriorResult grasp = prior::Invalid{r.result.message};
+      if (r.result.status != eval::Status::InvalidPose) grasp = r.grasp;
+      evaluations->append({std::to_string(r.id), r.genome, grasp}, r.result);
+    }
+    evaluations->flush();
+  };
+  double io_seconds = 0.0;
+  io::RewriteSchedule h5_schedule;
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const auto observer = [&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> records) {
+    const auto io0 = std::chrono::steady_clock::now();
     for (const auto& r : records) write_csv_row(grasps, r, *scene.object);
     grasps.flush();
-    // The HDF5 file is rewritten whole and renamed into place after every generation, so an
-    // interrupted run leaves the file of the last completed generation.
+    // The HDF5 file is rewritten whole and renamed into place, on io::RewriteSchedule's terms
+    // (every generation while small, then when it has grown by a quarter, and at the end), so its
+    // cost stays proportional to the new grasps and a killed run leaves a complete file of an
+    // earlier generation; grasps.csv above holds every completed generation.
     dataset.insert(dataset.end(), records.begin(), records.end());
-    io::write_acronym(dir / "grasps.h5", dataset, *scene.hand, *scene.object, h5info);
+    if (h5_schedule.due(dataset.size())) {
+      io::write_acronym(dir / "grasps.h5", dataset, *scene.hand, *scene.object, h5info);
+      h5_schedule.written(dataset.size());
+    }
+    io_seconds += eval::seconds_since(io0);
     for (const auto& r : records) {
       if (!r.result.success) continue;
       const auto p = scene.object->convert_point(r.result.base_pose.translation(), geometry::Frame::Com, reference_frame);
@@ -162,7 +188,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
     } else {
       stats << ',';
     }
-    stats << '\n';
+    stats << ',' << s.evaluation_seconds << ',' << s.bookkeeping_seconds << ',' << io_seconds << ','
+          << s.evaluations_reused << '\n';
     stats.flush();
     const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
     const double eta = rate > 0 ? double(config.budget > s.evaluations ? config.budget - s.evaluations : 0) / rate : 0.0;
@@ -173,8 +200,13 @@ int run(const io::RunConfig& rc, const std::string& out) {
                  s.robust, s.success_cells, cov.c_str(), eta, tty ? "   " : "\n");
     return !g_stop.load();
   };
-  const pipeline::IterationStats last = search.run(observer);
+  const pipeline::IterationStats last = search.run(observer, on_evaluations);
   if (tty) std::fputc('\n', stderr);
+  if (h5_schedule.last_written() != dataset.size() || dataset.empty()) {
+    const auto io0 = std::chrono::steady_clock::now();
+    io::write_acronym(dir / "grasps.h5", dataset, *scene.hand, *scene.object, h5info);
+    io_seconds += eval::seconds_since(io0);
+  }
   const std::string title = config.method.name + ", " + scene.hand->description.name + " / " + scene.object->name;
   if (const std::string why = io::write_plots(dir, curve, dataset, *scene.object, title); !why.empty()) {
     std::fprintf(stderr, "qdgrasp: %s\n", why.c_str());
@@ -191,6 +223,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"generations", last.generation},
       {"evaluations", last.evaluations},
       {"evaluations_all", last.evaluations_all},
+      {"evaluations_reused", last.evaluations_reused},
       {"wall_seconds", last.wall_seconds},
       {"dataset_size", last.dataset_size},
       {"successes", last.successes},
@@ -198,6 +231,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"success_cells", last.success_cells},
       {"outcome_cells", last.outcome_cells},
       {"qd_score", last.qd_score},
+      {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds}}},
       {"coverage", reference ? nlohmann::json(cvg.cvg()) : nlohmann::json(nullptr)},
       {"robust_coverage", reference ? nlohmann::json(cvg.robust_cvg()) : nlohmann::json(nullptr)},
       {"grid", {{"lower", {search.grid().lower.x(), search.grid().lower.y(), search.grid().lower.z()}},
@@ -205,6 +239,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
                 {"bins", search.grid().bins}}},
       {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", mesh_name, "coverage.png",
                  "coverage.svg", "heatmap.png", "nu_hist.png", "scene.glb"}}};
+  if (evaluations) summary["files"].push_back("evaluations.csv");
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
   std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations in %.1f s; dataset in %s\n", last.successes,
               last.robust, last.evaluations, last.wall_seconds, fs::absolute(dir).string().c_str());
@@ -451,6 +486,8 @@ int main(int argc, char** argv) {
   const auto o_scene = add_scene_options(run_cmd, rc);
   auto* o_seed_loop = run_cmd->add_flag("--seed-random-baseline", rc.search.seed_random_baseline,
                                        "random baselines as the seed looped (generation 1 repeated, invalids replaced by duplicates)");
+  auto* o_record = run_cmd->add_flag("--evaluations", rc.record_evaluations,
+                                     "also write evaluations.csv: every evaluation, valid or not (qdgrasp_bench_eval --from-run)");
 
   std::string cov_run, cov_reference, cov_frame = "mesh";
   CLI::App* cov_cmd = app.add_subcommand("coverage", "cvg(G) of a run against a reference set");
@@ -518,6 +555,7 @@ int main(int argc, char** argv) {
         if (o_batch->count()) file.search.batch_size = rc.search.batch_size;
         if (o_reference->count()) file.reference = rc.reference;
         if (o_seed_loop->count()) file.search.seed_random_baseline = rc.search.seed_random_baseline;
+        if (o_record->count()) file.record_evaluations = rc.record_evaluations;
         if (o_reference_frame->count()) file.reference_frame = rc.reference_frame;
         if (o_scene[0]->count()) file.finder_box = rc.finder_box;
         if (o_scene[1]->count()) file.contact_normals = rc.contact_normals;

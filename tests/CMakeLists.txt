@@ -71,7 +71,8 @@ target_link_libraries(qdgrasp_test_pipeline PRIVATE qdgrasp::pipeline qdgrasp_ca
 catch_discover_tests(qdgrasp_test_pipeline)
 
 # Datasets and metrics (io): coverage and reference sets.
-add_executable(qdgrasp_test_io io/test_coverage.cpp io/test_run_config.cpp io/test_evaluation_table.cpp)
+add_executable(qdgrasp_test_io io/test_coverage.cpp io/test_run_config.cpp io/test_evaluation_table.cpp
+  io/test_rewrite_schedule.cpp)
 target_link_libraries(qdgrasp_test_io PRIVATE qdgrasp::io qdgrasp_catch_main qdgrasp_program_options)
 target_compile_definitions(qdgrasp_test_io PRIVATE QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_io)

@@ -1,8 +1,11 @@
 // qdgrasp_bench_eval: full evaluations (prior mapping, FCL pre-check, Bullet closing and
-// shaking) of a fixed set of uniform genomes, the seed's workload (issue 5). Prints one JSON
-// line: rates overall and per outcome class, fractions, steps per evaluation, microseconds per
-// step, time shares, and the speed-up over the seed's measured rate when the pair is one the
-// seed was measured on. Not a test: it never asserts on time.
+// shaking). Two workloads: a fixed set of uniform genomes (the seed's benchmark, issue 5), or the
+// grasps a real run evaluated (`--from-run DIR` replays DIR/evaluations.csv, written by
+// `qdgrasp run --evaluations`; `--poses FILE` any pose table), whose mix of classes is the one
+// users pay for (issue 13). Prints one JSON line: rates overall and per outcome class, fractions,
+// steps and microseconds per step per class, time shares (prior, pre-check, closing, shaking,
+// other), and the speed-up over the seed's measured rate when the pair is one the seed was
+// measured on. Not a test: it never asserts on time.
 #include <CLI/CLI.hpp>
 
 #include <array>
@@ -12,6 +15,7 @@
 
 #include "../common/bench_support.hpp"
 #include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/io/evaluation_table.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
 using namespace qdgrasp;
@@ -48,6 +52,7 @@ int main(int argc, char** argv) {
   unsigned threads = 1;
   std::uint64_t seed = 0;
   int dr_trials = 0;
+  std::string poses_file, from_run;
   app.add_option("--assets", assets, "assets folder")->capture_default_str();
   app.add_option("--hand", hand_name, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
   app.add_option("--object", object_name, "builtin:<name>, a name under assets/objects, or a file")->capture_default_str();
@@ -56,6 +61,10 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "evaluation threads")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of the genomes and the contact points")->capture_default_str();
   app.add_option("--dr-trials", dr_trials, "domain-randomisation trials per successful grasp")->capture_default_str();
+  auto* o_poses = app.add_option("--poses", poses_file, "replay a pose table (COM frame, `qdgrasp evaluate --poses` format)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--from-run", from_run, "replay every evaluation of a run (DIR/evaluations.csv, `qdgrasp run --evaluations`)")
+      ->check(CLI::ExistingDirectory)->excludes(o_poses);
   CLI11_PARSE(app, argc, argv);
   try {
     const bench::Setup setup = bench::load_setup(assets, hand_name, object_name);
@@ -68,17 +77,28 @@ int main(int argc, char** argv) {
     options.domain_randomisation.trials = dr_trials;
     const eval::BulletEvaluator evaluator(hand, object, options);
 
-    // Genomes first (not timed), then the timed pipeline: map, evaluate.
-    Rng rng = Rng::stream(seed, "bench-genomes");
-    const auto n = Eigen::Index(prior->genome_size(*hand));
-    Eigen::MatrixXd genomes(n, Eigen::Index(count));
-    for (Eigen::Index i = 0; i < genomes.size(); ++i) genomes.data()[i] = rng.uniform(-1.0, 1.0);
+    // The workload first (not timed), then the timed pipeline: map (genomes only), evaluate.
+    if (!from_run.empty()) poses_file = (std::filesystem::path(from_run) / "evaluations.csv").string();
+    const std::string workload = poses_file.empty() ? "uniform genomes" : poses_file;
+    std::vector<eval::EvaluationRequest> requests;
+    Eigen::MatrixXd genomes;
+    if (poses_file.empty()) {
+      Rng rng = Rng::stream(seed, "bench-genomes");
+      genomes.resize(Eigen::Index(prior->genome_size(*hand)), Eigen::Index(count));
+      for (Eigen::Index i = 0; i < genomes.size(); ++i) genomes.data()[i] = rng.uniform(-1.0, 1.0);
+      requests.resize(count);
+    } else {
+      // The run's mapped grasps (its mapping failures cost nothing to simulate and are left out).
+      const auto table = io::read_pose_table(poses_file, *hand, *object, geometry::Frame::Com, true);
+      for (std::size_t i = 0; i < table.size(); ++i) requests.push_back({table[i].grasp, i});
+      count = requests.size();
+      QDGRASP_THROW_UNLESS(count > 0, poses_file, ": no poses to replay");
+    }
 
     const double cpu0 = cpu_seconds();
     const auto wall0 = std::chrono::steady_clock::now();
-    std::vector<eval::EvaluationRequest> requests(count);
-    for (std::size_t i = 0; i < count; ++i) {
-      requests[i] = {prior->map(genomes.col(Eigen::Index(i)), scene, *hand), i};
+    if (poses_file.empty()) {
+      for (std::size_t i = 0; i < count; ++i) requests[i] = {prior->map(genomes.col(Eigen::Index(i)), scene, *hand), i};
     }
     const double prior_seconds = eval::seconds_since(wall0);
     const auto results = evaluator.evaluate_batch(requests, threads);
@@ -88,14 +108,18 @@ int main(int argc, char** argv) {
     // Per class: count and summed evaluation time (thread-seconds).
     constexpr std::array classes = {eval::Status::InvalidPose, eval::Status::Overlap, eval::Status::NoContact,
                                     eval::Status::Grasped, eval::Status::PhysicsFailure};
-    std::array<std::size_t, classes.size()> n_class{};
-    std::array<double, classes.size()> t_class{};
-    double precheck = 0, stepping = 0, eval_total = 0, sim_total = 0, sim_stepping = 0;
+    std::array<std::size_t, classes.size()> n_class{}, steps_class{};
+    std::array<double, classes.size()> t_class{}, stepping_class{};
+    double precheck = 0, stepping = 0, eval_total = 0, sim_total = 0, sim_stepping = 0, closing = 0, shaking = 0;
     std::size_t steps = 0, simulated = 0, robust = 0;
     for (const auto& r : results) {
       const auto c = std::size_t(r.status);
       ++n_class[c];
       t_class[c] += r.time.total;
+      steps_class[c] += std::size_t(r.steps + r.dr_steps);
+      stepping_class[c] += r.time.stepping;
+      closing += r.time.closing;
+      shaking += r.time.shaking + r.time.domain_randomisation;
       precheck += r.time.precheck;
       stepping += r.time.stepping;
       eval_total += r.time.total;
@@ -113,8 +137,26 @@ int main(int argc, char** argv) {
       const double t = t_class[std::size_t(s)];
       return t > 0 ? double(n_class[std::size_t(s)]) / t : 0.0;
     };
+    const auto per_class = [&](eval::Status st) {
+      const auto c = std::size_t(st);
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "{\"count\": %zu, \"evals_per_second\": %.1f, \"steps_per_eval\": %.1f, \"us_per_step\": %.1f}",
+                    n_class[c], t_class[c] > 0 ? double(n_class[c]) / t_class[c] : 0.0,
+                    n_class[c] > 0 ? double(steps_class[c]) / double(n_class[c]) : 0.0,
+                    steps_class[c] > 0 ? 1e6 * stepping_class[c] / double(steps_class[c]) : 0.0);
+      return std::string(buf);
+    };
+    std::vector<char> extra_buf(4096);
+    std::snprintf(extra_buf.data(), extra_buf.size(), "\"workload\": \"%s\", \"classes\": {\"overlap\": %s, \"no_contact\": %s, \"grasped\": %s}, "
+                "\"shares_by_phase\": {\"prior\": %.3f, \"precheck\": %.3f, \"closing\": %.3f, \"shaking\": %.3f, "
+                "\"other\": %.3f}",
+                workload.c_str(), per_class(eval::Status::Overlap).c_str(), per_class(eval::Status::NoContact).c_str(),
+                per_class(eval::Status::Grasped).c_str(), prior_seconds / thread_seconds, precheck / thread_seconds,
+                closing / thread_seconds, shaking / thread_seconds,
+                1.0 - (prior_seconds + precheck + closing + shaking) / thread_seconds);
     const double evals_per_second = double(count) / wall;
-    const double seed_eps = prior_name == "contact" ? seed_rate(setup.hand_name, setup.object_name) : 0.0;
+    const double seed_eps =
+        prior_name == "contact" && poses_file.empty() ? seed_rate(setup.hand_name, setup.object_name) : 0.0;
     std::printf(
         "{\"hand\": \"%s\", \"object\": \"%s\", \"prior\": \"%s\", \"threads\": %u, \"seed\": %llu, "
         "\"bullet_scalar_bytes\": %d, \"dr_trials\": %d, \"evaluations\": %zu, \"wall_seconds\": %.3f, "
@@ -125,7 +167,7 @@ int main(int argc, char** argv) {
         "\"steps_per_eval\": %.1f, \"steps_per_simulated_eval\": %.1f, \"us_per_step\": %.1f, "
         "\"share_stepping\": %.3f, \"share_stepping_simulated\": %.3f, "
         "\"shares\": {\"prior\": %.3f, \"precheck\": %.3f, \"stepping\": %.3f, \"other\": %.3f}, "
-        "\"seed_evals_per_second\": %.1f, \"speedup_vs_seed\": %.1f}\n",
+        "\"seed_evals_per_second\": %.1f, \"speedup_vs_seed\": %.1f, %s}\n",
         setup.hand_name.c_str(), setup.object_name.c_str(), prior_name.c_str(), threads,
         static_cast<unsigned long long>(seed), eval::BulletEvaluator::scalar_bytes(), dr_trials, count, wall, cpu,
         evals_per_second, double(count) / cpu, frac(eval::Status::InvalidPose), frac(eval::Status::Overlap),
@@ -136,7 +178,7 @@ int main(int argc, char** argv) {
         stepping / thread_seconds, sim_total > 0 ? sim_stepping / sim_total : 0.0, prior_seconds / thread_seconds,
         precheck / thread_seconds, stepping / thread_seconds,
         1.0 - (prior_seconds + precheck + stepping) / thread_seconds, seed_eps,
-        seed_eps > 0 ? evals_per_second / double(threads) / seed_eps : 0.0);
+        seed_eps > 0 ? evals_per_second / double(threads) / seed_eps : 0.0, extra_buf.data());
   } catch (const Error& e) {
     std::fprintf(stderr, "qdgrasp_bench_eval: %s\n", e.what());
     return 2;

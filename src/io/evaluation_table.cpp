@@ -1,6 +1,7 @@
 // Batch evaluation tables (include/qdgrasp/io/evaluation_table.hpp).
 #include "qdgrasp/io/evaluation_table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -54,7 +55,8 @@ std::string mount_axis(int mount_joint) {
 }
 
 std::vector<EvaluationInput> read_pose_table(const std::filesystem::path& file, const gripper::Gripper& hand,
-                                             const geometry::ObjectModel& object, geometry::Frame frame) {
+                                             const geometry::ObjectModel& object, geometry::Frame frame,
+                                             bool skip_unmapped) {
   const detail::CsvTable t = detail::read_table(file);
   std::vector<std::size_t> pose;
   for (const char* c : kPoseColumns) pose.push_back(t.require(c, "the hand base pose"));
@@ -75,6 +77,9 @@ std::vector<EvaluationInput> read_pose_table(const std::filesystem::path& file, 
   std::vector<EvaluationInput> out;
   out.reserve(t.rows.size());
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    if (skip_unmapped && std::all_of(pose.begin(), pose.end(), [&](std::size_t c) { return t.rows[r][c].empty(); })) {
+      continue;
+    }
     double v[7];
     for (int k = 0; k < 7; ++k) v[k] = t.number(r, pose[std::size_t(k)]);
     const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
@@ -118,93 +123,108 @@ std::vector<EvaluationInput> read_genome_table(const std::filesystem::path& file
   return out;
 }
 
+EvaluationTableWriter::EvaluationTableWriter(const std::filesystem::path& file, const gripper::Gripper& hand,
+                                             const geometry::ObjectModel& object, geometry::Frame frame,
+                                             std::vector<eval::ShakeSpec> shakes, Eigen::Index genes)
+    : file_(file), out_(file), hand_(hand), object_(object), frame_(frame), shakes_(std::move(shakes)), genes_(genes) {
+  QDGRASP_THROW_UNLESS(out_.good(), file_.string(), ": cannot write");
+  out_.precision(std::numeric_limits<double>::max_digits10);
+  const auto& d = hand_.description;
+  out_ << "id";
+  for (Eigen::Index g = 0; g < genes_; ++g) out_ << ",g" << g;
+  for (const char* c : kPoseColumns) out_ << ',' << c;
+  if (d.synergies.size() > 1) out_ << ",synergy";
+  for (const auto& j : d.gene_joints) out_ << ',' << init_column(j.name);
+  out_ << ",is_valid,invalid_reason,touched,is_success,is_robust,fitness";
+  for (const auto& s : shakes_) out_ << ",shake_" << mount_axis(s.mount_joint) << "_ok,shake_" << mount_axis(s.mount_joint) << "_blocks";
+  out_ << ",status,steps";
+  for (const auto& j : hand_.hand.joints) {
+    if (j.movable()) out_ << ",q_" << j.name;
+  }
+  out_ << ",cpf_x,cpf_y,cpf_z,contact_x,contact_y,contact_z,normal_x,normal_y,normal_z,prior_nu,prior_d,prior_ksi,"
+          "prior_omega,prior_tau,seconds\n";
+}
+
+void EvaluationTableWriter::append(const EvaluationInput& in, const eval::EvaluationResult& r) {
+  QDGRASP_THROW_UNLESS(in.genome.size() == genes_, file_.string(), ": row '", in.id, "' has ", in.genome.size(),
+                       " genes, the table ", genes_);
+  const auto& d = hand_.description;
+  std::ostream& out = out_;
+  const prior::Grasp* g = std::get_if<prior::Grasp>(&in.grasp);
+  out << in.id;
+  for (Eigen::Index k = 0; k < in.genome.size(); ++k) out << ',' << in.genome[k];
+  if (g != nullptr) {
+    const geometry::Isometry3 p = object_.convert(g->base_pose, geometry::Frame::Com, frame_);
+    const Eigen::Quaterniond q(p.rotation());
+    cells(out, p.translation());
+    for (double c : {q.x(), q.y(), q.z(), q.w()}) cell(out, c);
+  } else {
+    out << ",,,,,,,";
+  }
+  if (d.synergies.size() > 1) out << ',' << (g != nullptr ? std::to_string(g->synergy) : "");
+  for (const auto& j : d.gene_joints) {
+    out << ',';
+    if (g == nullptr) continue;
+    for (const auto& v : g->initial_joints) {
+      if (v.q_index == j.q_index) out << v.value;
+    }
+  }
+  const char* reason = r.status == eval::Status::Overlap          ? "overlap"
+                       : r.status == eval::Status::InvalidPose    ? "mapping_failed"
+                       : r.status == eval::Status::PhysicsFailure ? "error: physics failure"
+                                                                  : "";
+  const bool robust = r.success && r.fitness == int(r.shakes.size()) && !r.shakes.empty();
+  out << ',' << int(r.is_valid) << ',' << reason << ',' << int(r.touched) << ',' << int(r.success) << ','
+      << int(robust) << ',' << r.fitness;
+  for (std::size_t s = 0; s < shakes_.size(); ++s) {
+    if (s < r.shakes.size()) {
+      const auto& sh = r.shakes[s];
+      const int blocks = sh.survived ? sh.targets_done : sh.targets_done - 1;
+      out << ',' << int(sh.survived) << ',' << blocks;
+    } else {
+      out << ",,";
+    }
+  }
+  out << ',' << eval::to_string(r.status) << ',' << r.steps;
+  for (Eigen::Index k = 0; k < Eigen::Index(hand_.hand.dof()); ++k) {
+    out << ',';
+    if (r.status == eval::Status::NoContact || r.status == eval::Status::Grasped) out << r.joints_after[k];
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool antipodal = g != nullptr && g->second_contact.has_value();
+  if (g != nullptr) {
+    cells(out, g->finder_point);
+    cells(out, g->contact);
+    cells(out, g->normal);
+    cell(out, antipodal ? nan : g->nu);
+    cell(out, g->d);
+    cell(out, g->xi);
+    cell(out, antipodal ? nan : g->omega);
+    cell(out, antipodal ? g->omega : nan);
+  } else {
+    out << ",,,,,,,,,,,,,,";
+  }
+  cell(out, r.time.total);
+  out << '\n';
+}
+
+void EvaluationTableWriter::flush() {
+  out_.flush();
+  QDGRASP_THROW_UNLESS(out_.good(), file_.string(), ": write failed");
+}
+
 void write_evaluation_table(const std::filesystem::path& file, const std::vector<EvaluationInput>& inputs,
                             const std::vector<eval::EvaluationResult>& results, const gripper::Gripper& hand,
                             const geometry::ObjectModel& object, geometry::Frame frame,
                             const std::vector<eval::ShakeSpec>& shakes) {
   QDGRASP_THROW_UNLESS(inputs.size() == results.size(), "write_evaluation_table: ", inputs.size(), " inputs but ",
                        results.size(), " results");
-  const auto& d = hand.description;
   const Eigen::Index genes = inputs.empty() ? 0 : inputs.front().genome.size();
   const std::filesystem::path tmp = file.string() + ".tmp";
   {
-    std::ofstream out(tmp);
-    QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": cannot write");
-    out.precision(std::numeric_limits<double>::max_digits10);
-    out << "id";
-    for (Eigen::Index g = 0; g < genes; ++g) out << ",g" << g;
-    for (const char* c : kPoseColumns) out << ',' << c;
-    if (d.synergies.size() > 1) out << ",synergy";
-    for (const auto& j : d.gene_joints) out << ',' << init_column(j.name);
-    out << ",is_valid,invalid_reason,touched,is_success,is_robust,fitness";
-    for (const auto& s : shakes) out << ",shake_" << mount_axis(s.mount_joint) << "_ok,shake_" << mount_axis(s.mount_joint) << "_blocks";
-    out << ",status,steps";
-    for (const auto& j : hand.hand.joints) {
-      if (j.movable()) out << ",q_" << j.name;
-    }
-    out << ",cpf_x,cpf_y,cpf_z,contact_x,contact_y,contact_z,normal_x,normal_y,normal_z,prior_nu,prior_d,prior_ksi,"
-           "prior_omega,prior_tau,seconds\n";
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      const EvaluationInput& in = inputs[i];
-      const eval::EvaluationResult& r = results[i];
-      const prior::Grasp* g = std::get_if<prior::Grasp>(&in.grasp);
-      out << in.id;
-      for (Eigen::Index k = 0; k < in.genome.size(); ++k) out << ',' << in.genome[k];
-      if (g != nullptr) {
-        const geometry::Isometry3 p = object.convert(g->base_pose, geometry::Frame::Com, frame);
-        const Eigen::Quaterniond q(p.rotation());
-        cells(out, p.translation());
-        for (double c : {q.x(), q.y(), q.z(), q.w()}) cell(out, c);
-      } else {
-        out << ",,,,,,,";
-      }
-      if (d.synergies.size() > 1) out << ',' << (g != nullptr ? std::to_string(g->synergy) : "");
-      for (const auto& j : d.gene_joints) {
-        out << ',';
-        if (g == nullptr) continue;
-        for (const auto& v : g->initial_joints) {
-          if (v.q_index == j.q_index) out << v.value;
-        }
-      }
-      const char* reason = r.status == eval::Status::Overlap          ? "overlap"
-                           : r.status == eval::Status::InvalidPose    ? "mapping_failed"
-                           : r.status == eval::Status::PhysicsFailure ? "error: physics failure"
-                                                                      : "";
-      const bool robust = r.success && r.fitness == int(r.shakes.size()) && !r.shakes.empty();
-      out << ',' << int(r.is_valid) << ',' << reason << ',' << int(r.touched) << ',' << int(r.success) << ','
-          << int(robust) << ',' << r.fitness;
-      for (std::size_t s = 0; s < shakes.size(); ++s) {
-        if (s < r.shakes.size()) {
-          const auto& sh = r.shakes[s];
-          const int blocks = sh.survived ? sh.targets_done : sh.targets_done - 1;
-          out << ',' << int(sh.survived) << ',' << blocks;
-        } else {
-          out << ",,";
-        }
-      }
-      out << ',' << eval::to_string(r.status) << ',' << r.steps;
-      for (Eigen::Index k = 0; k < Eigen::Index(hand.hand.dof()); ++k) {
-        out << ',';
-        if (r.status == eval::Status::NoContact || r.status == eval::Status::Grasped) out << r.joints_after[k];
-      }
-      const double nan = std::numeric_limits<double>::quiet_NaN();
-      const bool antipodal = g != nullptr && g->second_contact.has_value();
-      if (g != nullptr) {
-        cells(out, g->finder_point);
-        cells(out, g->contact);
-        cells(out, g->normal);
-        cell(out, antipodal ? nan : g->nu);
-        cell(out, g->d);
-        cell(out, g->xi);
-        cell(out, antipodal ? nan : g->omega);
-        cell(out, antipodal ? g->omega : nan);
-      } else {
-        out << ",,,,,,,,,,,,,,";
-      }
-      cell(out, r.time.total);
-      out << '\n';
-    }
-    QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": write failed");
+    EvaluationTableWriter writer(tmp, hand, object, frame, shakes, genes);
+    for (std::size_t i = 0; i < inputs.size(); ++i) writer.append(inputs[i], results[i]);
+    writer.flush();
   }
   std::filesystem::rename(tmp, file);
 }

@@ -37,6 +37,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"finder_box"}, c.finder_box);
   f(Path{"contact_normals"}, c.contact_normals);
   f(Path{"contact_points"}, c.contact_points);
+  f(Path{"record_evaluations"}, c.record_evaluations);
   f(Path{"method"}, c.search.method.name);
   f(Path{"budget"}, c.search.budget);
   f(Path{"seed"}, c.search.seed);
@@ -46,6 +47,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"per_gene_probability"}, c.search.per_gene_probability);
   f(Path{"resample_invalid"}, c.search.resample_invalid);
   f(Path{"seed_random_baseline"}, c.search.seed_random_baseline);
+  f(Path{"reuse_results"}, c.search.reuse_results);
   f(Path{"cell_size"}, c.search.cell_size);
   f(Path{"cma", "emitters"}, c.search.cma_emitters);
   f(Path{"cma", "batch"}, c.search.cma_batch);

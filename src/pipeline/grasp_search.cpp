@@ -2,7 +2,9 @@
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
 #include <chrono>
+#include <cstring>
 #include <map>
+#include <unordered_map>
 #include <vector>
 
 #include "qdgrasp/qd/algorithms.hpp"
@@ -121,6 +123,7 @@ struct GraspSearch::Impl {
   IterationStats stats;
   std::chrono::steady_clock::time_point start;
   GraspArchive outcome;  // protocol 10.5 / 11: success-first grid of everything evaluated
+  EvaluationObserver on_evaluations;
 
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
        std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
@@ -142,15 +145,35 @@ struct GraspSearch::Impl {
   /// a repeat takes its first result instead of a second simulation.
   using Repeats = std::map<std::vector<double>, eval::EvaluationResult>;
 
+  /// Every simulated genome of the run and its result (SearchConfig::reuse_results), keyed by the
+  /// genome's exact bits.
+  struct GenomeHash {
+    std::size_t operator()(const std::vector<double>& g) const noexcept {
+      std::size_t h = 1469598103934665603ull;
+      for (const double v : g) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &v, sizeof bits);
+        h = (h ^ bits) * 1099511628211ull;
+      }
+      return h;
+    }
+  };
+  std::unordered_map<std::vector<double>, eval::EvaluationResult, GenomeHash> done;
+  [[nodiscard]] bool reusing() const { return config.reuse_results && !evaluator->results_depend_on_id(); }
+
   /// Maps and evaluates the columns of `genomes` (ids assigned in column order); with `repeats`,
   /// a genome already in it is not simulated again and a new one is added.
   std::vector<GraspRecord> evaluate(const Eigen::Ref<const qd::Matrix>& genomes, std::size_t generation,
                                     Repeats* repeats = nullptr) {
+    const auto t0 = std::chrono::steady_clock::now();
     const auto n = std::size_t(genomes.cols());
     std::vector<eval::EvaluationRequest> requests;
     std::vector<std::size_t> simulated;  // records whose request is in `requests`
     std::vector<GraspRecord> records(n);
     const auto key = [](const Eigen::VectorXd& g) { return std::vector<double>(g.data(), g.data() + g.size()); };
+    const bool reuse = reusing();
+    std::vector<std::pair<std::size_t, std::size_t>> copies;  // (record, earlier record of this batch)
+    std::unordered_map<std::vector<double>, std::size_t, GenomeHash> in_batch;
     for (std::size_t i = 0; i < n; ++i) {
       records[i].id = next_id++;
       records[i].generation = generation;
@@ -160,18 +183,37 @@ struct GraspSearch::Impl {
       const auto found = repeats ? repeats->find(key(records[i].genome)) : Repeats::iterator{};
       if (repeats && found != repeats->end()) {
         records[i].result = found->second;
-      } else {
-        requests.push_back(std::move(request));
-        simulated.push_back(i);
+        continue;
       }
+      if (reuse) {
+        auto k = key(records[i].genome);
+        if (const auto it = done.find(k); it != done.end()) {
+          records[i].result = it->second;
+          ++stats.evaluations_reused;
+          continue;
+        }
+        if (const auto [it, fresh] = in_batch.emplace(std::move(k), i); !fresh) {
+          copies.emplace_back(i, it->second);
+          ++stats.evaluations_reused;
+          continue;
+        }
+      }
+      requests.push_back(std::move(request));
+      simulated.push_back(i);
     }
     auto results = evaluator->evaluate_batch(requests, config.threads);
     for (std::size_t k = 0; k < simulated.size(); ++k) {
       GraspRecord& r = records[simulated[k]];
       r.result = std::move(results[k]);
       if (repeats) repeats->emplace(key(r.genome), r.result);
+      // Simulated grasps only: an overlap costs a collision query to redo, and keeping every
+      // one of them would hold a run's whole re-sampling history in memory.
+      if (reuse && r.result.is_valid) done.emplace(key(r.genome), r.result);
     }
+    for (const auto& [i, first] : copies) records[i].result = records[first].result;
     stats.evaluations_all += n;
+    stats.evaluation_seconds += eval::seconds_since(t0);
+    if (on_evaluations) on_evaluations(records);
     return records;
   }
 
@@ -202,6 +244,7 @@ struct GraspSearch::Impl {
 
   /// Outcome bookkeeping and the observer; false = stop.
   bool report(std::vector<GraspRecord>& evaluated, const Observer& observer) {
+    const auto t0 = std::chrono::steady_clock::now();
     std::vector<GraspRecord> reached;
     for (auto& r : evaluated) {
       if (!r.result.is_valid) continue;
@@ -221,6 +264,7 @@ struct GraspSearch::Impl {
       if (outcome.payload(s).success) ++stats.success_cells;
       stats.qd_score += outcome.payload(s).fitness;
     }
+    stats.bookkeeping_seconds += eval::seconds_since(t0);
     stats.wall_seconds = eval::seconds_since(start);
     const bool go_on = observer ? observer(stats, reached) : true;
     ++stats.generation;
@@ -241,10 +285,12 @@ struct GraspSearch::Impl {
         else emitter.ask(archive, out);
       };
       auto batch = valid_batch(ask, stats.generation);
+      const auto t0 = std::chrono::steady_clock::now();
       for (const auto& r : batch) {
         (void)archive.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
       }
       stats.archive_size = archive.size();
+      stats.bookkeeping_seconds += eval::seconds_since(t0);
       go_on = report(batch, observer);
     }
     return stats;
@@ -325,8 +371,10 @@ struct GraspSearch::Impl {
             r.is_valid ? Eigen::Vector3d(r.descriptor) : Eigen::Vector3d(evaluated[i].grasp.base_pose.translation());
         told.payloads[i] = payload_of(evaluated[i]);
       }
+      const auto t0 = std::chrono::steady_clock::now();
       scheduler.tell(told);
       stats.archive_size = scheduler.archive().size();
+      stats.bookkeeping_seconds += eval::seconds_since(t0);
       go_on = report(evaluated, observer);
     }
     return stats;
@@ -343,9 +391,10 @@ GraspSearch::GraspSearch(std::shared_ptr<const gripper::Gripper> gripper,
 
 GraspSearch::~GraspSearch() = default;
 
-IterationStats GraspSearch::run(const Observer& observer) {
+IterationStats GraspSearch::run(const Observer& observer, const EvaluationObserver& on_evaluations) {
   Impl& s = *impl_;
   s.start = std::chrono::steady_clock::now();
+  s.on_evaluations = on_evaluations;
   switch (s.config.method.algorithm) {
     case Algorithm::Random: return s.run_random(observer);
     case Algorithm::MapElitesUniform: return s.run_map_elites(qd::UniformSelector{}, observer);

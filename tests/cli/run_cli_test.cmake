@@ -4,12 +4,20 @@
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 
-function(qdgrasp_run out seed threads)
+function(qdgrasp_run out seed threads)  # further arguments are passed on to `qdgrasp run`
   execute_process(COMMAND ${QDGRASP} run --hand builtin:parallel --object builtin:box --method contact_me_scs
-                          --budget 40 --batch 20 --threads ${threads} --seed ${seed} --out ${out}
+                          --budget 40 --batch 20 --threads ${threads} --seed ${seed} --out ${out} ${ARGN}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "qdgrasp run failed (${rc}):\n${stdout}\n${stderr}")
+  endif()
+endfunction()
+
+function(expect_same_file a b why)
+  file(SHA256 ${a} ha)
+  file(SHA256 ${b} hb)
+  if(NOT ha STREQUAL hb)
+    message(FATAL_ERROR "${why}: ${a} and ${b} differ")
   endif()
 endfunction()
 
@@ -41,11 +49,25 @@ foreach(column success fitness dr_score com_x com_y com_z x y z qx qy qz qw syne
   endif()
 endforeach()
 
-file(SHA256 ${WORK}/a/grasps.csv ha)
-file(SHA256 ${WORK}/b/grasps.csv hb)
-if(NOT ha STREQUAL hb)
-  message(FATAL_ERROR "same seed, 1 vs 2 threads: grasps.csv differ")
+# --evaluations: evaluations.csv holds every evaluation of the run (valid or not), and the run's
+# dataset is the same as without it.
+qdgrasp_run(${WORK}/e 3 2 --evaluations)
+file(READ ${WORK}/e/summary.json esummary)
+string(JSON all_evaluations GET "${esummary}" evaluations_all)
+file(STRINGS ${WORK}/e/evaluations.csv erows)
+list(LENGTH erows en)
+math(EXPR en "${en} - 1")
+if(NOT en EQUAL all_evaluations)
+  message(FATAL_ERROR "evaluations.csv has ${en} rows, summary.json says ${all_evaluations} evaluations")
 endif()
+expect_same_file(${WORK}/e/grasps.csv ${WORK}/b/grasps.csv "--evaluations changed grasps.csv")
+file(STRINGS ${WORK}/e/stats.csv estats)
+list(GET estats 0 estats_header)
+if(NOT estats_header MATCHES "evaluation_seconds,bookkeeping_seconds,io_seconds,evaluations_reused$")
+  message(FATAL_ERROR "stats.csv header lacks the time columns: ${estats_header}")
+endif()
+
+expect_same_file(${WORK}/a/grasps.csv ${WORK}/b/grasps.csv "same seed, 1 vs 2 threads")
 
 if(PYTHON)
   execute_process(COMMAND ${PYTHON} ${CHECK_H5} ${WORK}/a ${WORK}/b RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -139,10 +161,10 @@ endif()
 # The saved config.yaml alone repeats the run.
 execute_process(COMMAND ${QDGRASP} run --config ${WORK}/a/config.yaml --threads 2 --out ${WORK}/again
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
-file(SHA256 ${WORK}/again/grasps.csv hagain)
-if(NOT rc EQUAL 0 OR NOT hagain STREQUAL ha)
-  message(FATAL_ERROR "run --config <run>/config.yaml did not repeat the run (exit ${rc})")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "run --config <run>/config.yaml failed (exit ${rc})")
 endif()
+expect_same_file(${WORK}/again/grasps.csv ${WORK}/a/grasps.csv "run --config <run>/config.yaml did not repeat the run")
 file(WRITE ${WORK}/bad.yaml "budget: 10\nsigmaa: 0.1\n")
 
 # reference + coverage: a run covers all of a reference made from itself.

@@ -39,12 +39,19 @@ std::vector<std::map<std::string, std::string>> read_rows(const std::filesystem:
   return rows;
 }
 
+/// The built-in parallel hand and box the tables below are evaluated on.
+struct Models {
+  std::shared_ptr<const gripper::Gripper> hand =
+      std::make_shared<const gripper::Gripper>(gripper::load_gripper_preset("builtin:parallel"));
+  std::shared_ptr<const geometry::ObjectModel> box =
+      std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("box"));
+};
+
 }  // namespace
 
 TEST_CASE("A pose table evaluates and writes the oracle's columns", "[io][table]") {
   test::ScratchDir dir("evaluation_table");
-  const auto hand = std::make_shared<const gripper::Gripper>(gripper::load_gripper_preset("builtin:parallel"));
-  const auto box = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("box"));
+  const auto [hand, box] = Models{};
   // The centred grasp from above (fingers down: a rotation of pi about x, quaternion (1, 0, 0, 0)),
   // one far away, one inside; quoted cells and an extra column are fine.
   dir.write("poses.csv",
@@ -82,6 +89,43 @@ TEST_CASE("A pose table evaluates and writes the oracle's columns", "[io][table]
   const auto& g0 = std::get<prior::Grasp>(inputs[0].grasp);
   const auto& g1 = std::get<prior::Grasp>(again[0].grasp);
   CHECK(g1.base_pose.isApprox(g0.base_pose, 1e-15));
+}
+
+TEST_CASE("A table written row by row parses after every flush and skips unmapped rows on request", "[io][table]") {
+  test::ScratchDir dir("evaluation_table_writer");
+  const auto [hand, box] = Models{};
+  dir.write("poses.csv",
+            "id,x,y,z,qx,qy,qz,qw\n"
+            "a,0,0,0.13,1,0,0,0\n"
+            "b,0,0,0.6,1,0,0,0\n");
+  auto inputs = io::read_pose_table(dir.path / "poses.csv", *hand, *box, geometry::Frame::Com);
+  inputs.push_back({"c", Eigen::VectorXd(), prior::Invalid{"no contact point"}});
+  const eval::BulletEvaluator evaluator(hand, box);
+  std::vector<eval::EvaluationRequest> requests;
+  for (std::size_t i = 0; i < inputs.size(); ++i) requests.push_back({inputs[i].grasp, i});
+  const auto results = evaluator.evaluate_batch(requests, 1);
+  const auto shakes = evaluator.options().shakes;
+  {
+    io::EvaluationTableWriter writer(dir.path / "log.csv", *hand, *box, geometry::Frame::Com, shakes, 0);
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      writer.append(inputs[i], results[i]);
+      writer.flush();
+      CHECK(read_rows(dir.path / "log.csv").size() == i + 1);
+    }
+    CHECK_THROWS_WITH(writer.append({"g", Eigen::VectorXd::Zero(3), inputs[0].grasp}, results[0]),
+                      Catch::Contains("log.csv") && Catch::Contains("3 genes"));
+  }
+  // Row by row gives exactly the whole-table writer's file.
+  io::write_evaluation_table(dir.path / "whole.csv", inputs, results, *hand, *box, geometry::Frame::Com, shakes);
+  CHECK(read_rows(dir.path / "log.csv") == read_rows(dir.path / "whole.csv"));
+  CHECK(read_rows(dir.path / "log.csv")[2].at("invalid_reason") == "mapping_failed");
+  // The unmapped row has no pose: an error by default, left out with skip_unmapped.
+  CHECK_THROWS_WITH(io::read_pose_table(dir.path / "log.csv", *hand, *box, geometry::Frame::Com),
+                    Catch::Contains("log.csv") && Catch::Contains(":4"));
+  const auto replay = io::read_pose_table(dir.path / "log.csv", *hand, *box, geometry::Frame::Com, true);
+  REQUIRE(replay.size() == 2);
+  CHECK(replay[1].id == "b");
+  CHECK(std::get<prior::Grasp>(replay[0].grasp).base_pose.isApprox(std::get<prior::Grasp>(inputs[0].grasp).base_pose, 1e-15));
 }
 
 TEST_CASE("Bad evaluation tables are errors naming the file, the line and the column", "[io][table]") {

@@ -187,3 +187,63 @@ TEST_CASE("The observer can stop a run; bad settings are errors naming the field
   CHECK_THROWS_WITH(pipeline::resolve_object("no_such_object", "/nonexistent"), Catch::Contains("no_such_object"));
   CHECK_THROWS_WITH(pipeline::resolve_gripper("panda_2f", "/nonexistent"), Catch::Contains("assets"));
 }
+
+TEST_CASE("Every evaluation reaches the evaluation observer, and the time is accounted for", "[pipeline]") {
+  const Fixture f;
+  pipeline::GraspSearch search(f.hand, f.object, f.evaluator, f.config("contact_me_scs", 60));
+  std::vector<pipeline::GraspRecord> all, reached;
+  const auto last = search.run(
+      [&](const pipeline::IterationStats&, std::span<const pipeline::GraspRecord> r) {
+        reached.insert(reached.end(), r.begin(), r.end());
+        return true;
+      },
+      [&](std::span<const pipeline::GraspRecord> r) { all.insert(all.end(), r.begin(), r.end()); });
+  // The whole workload: invalid re-sampled grasps too, in id order, nothing twice.
+  REQUIRE(all.size() == last.evaluations_all);
+  REQUIRE(last.evaluations_all > last.evaluations);  // the contact prior overlaps here: re-sampling happened
+  for (std::size_t i = 0; i < all.size(); ++i) CHECK(all[i].id == i);
+  const auto valid = std::count_if(all.begin(), all.end(), [](const auto& r) { return r.result.is_valid; });
+  CHECK(std::size_t(valid) >= last.evaluations);  // a last round may evaluate more valid grasps than the batch takes
+  // ... and every dataset record is one of them, with the same result.
+  REQUIRE_FALSE(reached.empty());
+  for (const auto& r : reached) {
+    REQUIRE(r.id < all.size());
+    CHECK(all[r.id].genome == r.genome);
+    CHECK(all[r.id].result.fitness == r.result.fitness);
+    CHECK(all[r.id].result.steps == r.result.steps);
+  }
+  CHECK(last.evaluation_seconds > 0.0);
+  CHECK(last.bookkeeping_seconds >= 0.0);
+  CHECK(last.evaluation_seconds + last.bookkeeping_seconds <= last.wall_seconds);
+}
+
+TEST_CASE("A genome evaluated before takes its first result: the same dataset, fewer simulations", "[pipeline]") {
+  const Fixture f;
+  auto on = f.config("contact_me_scs", 90);
+  auto off = on;
+  off.reuse_results = false;
+  pipeline::IterationStats s_on, s_off;
+  const auto a = f.dataset(on, &s_on);
+  const auto b = f.dataset(off, &s_off);
+  // Mutation leaves a child equal to its parent with probability 0.7^7: some results are reused.
+  CHECK(s_on.evaluations_reused > 0);
+  CHECK(s_off.evaluations_reused == 0);
+  CHECK(s_on.evaluations_all == s_off.evaluations_all);  // still counted, as the paper counts
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i].id == b[i].id);
+    CHECK(a[i].genome == b[i].genome);
+    CHECK(a[i].result.fitness == b[i].result.fitness);
+    CHECK(a[i].result.steps == b[i].result.steps);
+    CHECK(a[i].result.joints_after == b[i].result.joints_after);  // bit for bit
+    CHECK(a[i].result.object_during_closing.translation == b[i].result.object_during_closing.translation);
+  }
+  // With domain randomisation a result depends on its id's noise: nothing is reused.
+  eval::BulletOptions dr;
+  dr.domain_randomisation.trials = 2;
+  const auto noisy = std::make_shared<const eval::BulletEvaluator>(f.hand, f.object, dr);
+  CHECK(noisy->results_depend_on_id());
+  CHECK_FALSE(f.evaluator->results_depend_on_id());
+  pipeline::GraspSearch search(f.hand, f.object, noisy, f.config("contact_me_scs", 60));
+  CHECK(search.run().evaluations_reused == 0);
+}

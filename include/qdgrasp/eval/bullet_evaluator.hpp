@@ -119,6 +119,9 @@ class BulletEvaluator final : public Evaluator {
   BulletEvaluator& operator=(const BulletEvaluator&) = delete;
 
   [[nodiscard]] std::string name() const override { return "bullet"; }
+  /// Each evaluation starts from a clean state, so only the domain-randomisation trials (drawn
+  /// from the id's stream) make a result depend on more than the grasp.
+  [[nodiscard]] bool results_depend_on_id() const override;
   [[nodiscard]] const BulletOptions& options() const noexcept;
   [[nodiscard]] const gripper::Gripper& gripper() const noexcept;
   [[nodiscard]] const geometry::ObjectModel& object() const noexcept;

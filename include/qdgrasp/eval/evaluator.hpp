@@ -116,6 +116,12 @@ class Evaluator {
 
   [[nodiscard]] virtual std::string name() const = 0;
 
+  /// Whether a result may depend on the request's id as well as on its grasp (e.g. domain-
+  /// randomisation noise drawn from the id's stream). When it does not, the same grasp always
+  /// gives the same result, and a search may reuse a result instead of simulating a grasp again
+  /// (pipeline::SearchConfig::reuse_results). The default is the safe answer.
+  [[nodiscard]] virtual bool results_depend_on_id() const { return true; }
+
   /// One evaluation. Thread-safe when the back-end's do_evaluate is (the Bullet one is).
   [[nodiscard]] EvaluationResult evaluate(const EvaluationRequest& request) const;
 

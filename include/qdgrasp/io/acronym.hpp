@@ -40,6 +40,30 @@ struct AcronymInfo {
 [[nodiscard]] Eigen::Matrix3d export_rotation(const gripper::Gripper& gripper);
 [[nodiscard]] std::string export_frame_description(const gripper::Gripper& gripper);
 
+/// When a dataset file that grows during a run is rewritten (write_acronym writes the whole file):
+/// after every generation while it holds at most `small` grasps, then whenever it has grown by
+/// the fraction `growth` since the last write, and at the end of the run (the caller's last
+/// write). Rewriting after every generation costs O(N^2 / batch) over a run of N grasps; with
+/// the schedule the rows written stay below (1 + 1 / growth) N + small, i.e. amortised O(new
+/// grasps) per generation (qdgrasp_bench_io measures both). A file on disk is always a complete
+/// dataset of some generation; grasps.csv, appended every generation, is never behind.
+class RewriteSchedule {
+ public:
+  explicit RewriteSchedule(double growth = 0.25, std::size_t small = 10'000) : growth_(growth), small_(small) {}
+  /// Whether a dataset of `rows` grasps should be written now.
+  [[nodiscard]] bool due(std::size_t rows) const noexcept {
+    if (rows == written_) return false;
+    return rows <= small_ || double(rows) >= (1.0 + growth_) * double(written_);
+  }
+  void written(std::size_t rows) noexcept { written_ = rows; }
+  [[nodiscard]] std::size_t last_written() const noexcept { return written_; }
+
+ private:
+  double growth_;
+  std::size_t small_;
+  std::size_t written_ = 0;
+};
+
 /// Writes every record (positives and negatives). Throws qdgrasp::Error naming the file.
 void write_acronym(const std::filesystem::path& file, std::span<const pipeline::GraspRecord> records,
                    const gripper::Gripper& gripper, const geometry::ObjectModel& object, const AcronymInfo& info);

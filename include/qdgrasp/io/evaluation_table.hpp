@@ -19,6 +19,7 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -33,14 +34,38 @@ struct EvaluationInput {
 };
 
 /// Reads a pose table; poses in `frame` (Frame::Com = the oracle's simulation frame). Throws
-/// InvalidArgument naming the file, the line and the column.
+/// InvalidArgument naming the file, the line and the column. With `skip_unmapped`, rows whose
+/// pose cells are all empty (an evaluation table's mapping failures) are left out instead.
 [[nodiscard]] std::vector<EvaluationInput> read_pose_table(const std::filesystem::path& file,
                                                            const gripper::Gripper& hand,
-                                                           const geometry::ObjectModel& object, geometry::Frame frame);
+                                                           const geometry::ObjectModel& object, geometry::Frame frame,
+                                                           bool skip_unmapped = false);
 
 /// Reads a genome table of `genes` genes per row (g0..); `grasp` is left Invalid for the caller's
 /// prior to fill.
 [[nodiscard]] std::vector<EvaluationInput> read_genome_table(const std::filesystem::path& file, std::size_t genes);
+
+/// An evaluation table written row by row (the format above): the header when it opens, then
+/// rows appended by append() and flushed by flush(), so a table that grows during a run parses
+/// after every flush. Every row must carry `genes` genes (0 for pose rows).
+class EvaluationTableWriter {
+ public:
+  EvaluationTableWriter(const std::filesystem::path& file, const gripper::Gripper& hand,
+                        const geometry::ObjectModel& object, geometry::Frame frame, std::vector<eval::ShakeSpec> shakes,
+                        Eigen::Index genes);
+  void append(const EvaluationInput& input, const eval::EvaluationResult& result);
+  /// Flushes to the file; throws naming it when a write failed.
+  void flush();
+
+ private:
+  std::filesystem::path file_;
+  std::ofstream out_;
+  const gripper::Gripper& hand_;
+  const geometry::ObjectModel& object_;
+  geometry::Frame frame_;
+  std::vector<eval::ShakeSpec> shakes_;
+  Eigen::Index genes_;
+};
 
 /// Writes the rows (inputs[i] evaluated as results[i] with `shakes`, which name the shake
 /// columns); written to a temporary file and renamed, so an existing table is never left

@@ -27,6 +27,9 @@ struct RunConfig {
   std::string finder_box = prior::to_string(prior::PriorSceneOptions{}.finder_box);
   std::string contact_normals = prior::to_string(prior::PriorSceneOptions{}.normals);
   std::string contact_points;
+  /// Write evaluations.csv: every evaluation of the run (valid or not) in the evaluation table's
+  /// format (io/evaluation_table.hpp), the workload `qdgrasp_bench_eval --from-run` replays.
+  bool record_evaluations = false;
   pipeline::SearchConfig search;
   eval::BulletOptions physics;
 

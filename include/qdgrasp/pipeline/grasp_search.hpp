@@ -22,6 +22,7 @@
 
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,13 @@ struct SearchConfig {
   // fresh uniform genome. On: counted evaluations compare with the paper's curves. A repeat is
   // counted as an evaluation but takes its first result rather than a second, identical simulation.
   bool seed_random_baseline = false;
+  /// A genome evaluated before in this run is not simulated again: it takes its first result
+  /// (counted as an evaluation, as the paper counts it). Exact, and used only when the evaluator
+  /// says its results depend on the grasp alone (Evaluator::results_depend_on_id; the Bullet one
+  /// without domain randomisation): the simulation starts from a clean state every time. The
+  /// duplicates come from the mutation, which leaves each gene alone with probability 0.7, so a
+  /// child of k genes equals its parent with probability 0.7^k (8% for 7 genes).
+  bool reuse_results = true;
   /// The priors' scene: finder box, S_c normals, or the seed's own S_c (prior/prior.hpp).
   prior::PriorSceneOptions scene;
   void validate() const;
@@ -89,6 +97,7 @@ struct IterationStats {
   std::size_t generation = 0;
   std::size_t evaluations = 0;      // valid, cumulative
   std::size_t evaluations_all = 0;  // including invalid re-sampled ones
+  std::size_t evaluations_reused = 0;  // of evaluations_all: results reused, not simulated again
   double wall_seconds = 0.0;
   std::size_t archive_size = 0;
   std::size_t dataset_size = 0;     // grasps that reached the object
@@ -97,6 +106,11 @@ struct IterationStats {
   std::size_t outcome_cells = 0;    // filled cells of the outcome grid (every valid grasp)
   std::size_t success_cells = 0;    // cells of the outcome grid holding a success
   double qd_score = 0.0;            // sum of fitness over the outcome grid's cells (protocol 11)
+  /// Where the wall time went (cumulative seconds): mapping genomes and simulating them, and the
+  /// bookkeeping of archives and statistics. The rest of wall_seconds is the algorithms' asking
+  /// and the observers (writing files).
+  double evaluation_seconds = 0.0;
+  double bookkeeping_seconds = 0.0;
 };
 
 /// The behaviour grid (protocol 4.1 / 4.3): a cube of side L = hand cube + object cube, centred on
@@ -120,9 +134,12 @@ class GraspSearch {
   /// Called after every generation with the new dataset records (in evaluation order) and the
   /// statistics; return false to stop the run early (e.g. on SIGINT).
   using Observer = std::function<bool(const IterationStats&, std::span<const GraspRecord>)>;
+  /// Called with every evaluated batch, valid or not, in evaluation order (re-sampled invalid
+  /// grasps included): the run's whole workload, e.g. for a log that a benchmark replays.
+  using EvaluationObserver = std::function<void(std::span<const GraspRecord>)>;
   /// Runs until the budget is spent (stops after the generation in which the valid evaluations
   /// exceed it, protocol 1.3) or the observer says stop. Returns the last statistics.
-  IterationStats run(const Observer& observer = {});
+  IterationStats run(const Observer& observer = {}, const EvaluationObserver& on_evaluations = {});
 
   [[nodiscard]] const SearchConfig& config() const noexcept;
   [[nodiscard]] const BehaviourGrid& grid() const noexcept;

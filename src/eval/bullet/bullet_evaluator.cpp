@@ -810,6 +810,8 @@ void BulletEvaluator::check_grasp(const prior::Grasp& grasp) const {
   }
 }
 
+bool BulletEvaluator::results_depend_on_id() const { return scene_->options.domain_randomisation.trials > 0; }
+
 Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
   const Scene& s = *scene_;
   btCompoundShape* compound = nullptr;
