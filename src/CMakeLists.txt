@@ -63,6 +63,7 @@ endif()
 
 qdgrasp_add_component(eval
   SOURCES eval/evaluator.cpp eval/fcl/collision_check.cpp eval/bullet/bullet_evaluator.cpp
+          eval/bullet/free_closing.cpp
   PUBLIC qdgrasp_prior
   PRIVATE fcl PkgConfig::QDGRASP_BULLET)
 

@@ -69,6 +69,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"protocol", "finger_velocity_gain"}, p.finger_velocity_gain);
   f(Path{"protocol", "max_distance"}, p.max_distance);
   f(Path{"protocol", "overlap_margin"}, p.overlap_margin);
+  f(Path{"skip_free_closing"}, p.skip_free_closing);
   f(Path{"protocol", "shakes"}, p.shakes);
   auto& dr = p.domain_randomisation;
   f(Path{"domain_randomisation", "trials"}, dr.trials);

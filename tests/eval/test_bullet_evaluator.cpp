@@ -550,3 +550,45 @@ TEST_CASE("Overlap within Bullet's margins, as the seed's test sees it (Panda / 
     CHECK(penetration_only.evaluate(request(grasp_at(p))).status != eval::Status::Overlap);
   }
 }
+
+TEST_CASE("A closing that stays clear of the object is not simulated, and its outcome is the same", "[eval][bullet]") {
+  // Raw-prior poses spread over the search cube (mostly no contact) and contact-prior poses (near
+  // misses, touches and grasps): with and without the skip, every result is the same bit for bit.
+  const auto check = [](std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> object,
+                        int n) {
+    eval::BulletOptions skip, simulate;
+    simulate.skip_free_closing = false;
+    const eval::BulletEvaluator fast(g, object, skip), slow(g, object, simulate);
+    const prior::PriorScene scene(object, 5);
+    const prior::RawPrior raw;
+    const auto contact = prior::ContactPrior::contact();
+    Rng rng(17);
+    std::vector<eval::EvaluationRequest> requests;
+    for (int i = 0; i < n; ++i) {
+      const prior::Prior& p = i % 2 == 0 ? static_cast<const prior::Prior&>(raw) : contact;
+      Eigen::VectorXd genome(Eigen::Index(p.genome_size(*g)));
+      for (auto& x : genome) x = rng.uniform(-1.0, 1.0);
+      requests.push_back({p.map(genome, scene, *g), std::uint64_t(i)});
+    }
+    const auto a = fast.evaluate_batch(requests, 2);
+    const auto b = slow.evaluate_batch(requests, 2);
+    int skipped = 0, simulated_no_contact = 0, grasped = 0;
+    for (std::size_t i = 0; i < requests.size(); ++i) {
+      require_same(a[i], b[i]);
+      const bool no_steps = a[i].time.stepping == 0.0 && a[i].time.setup == 0.0;
+      if (a[i].status == eval::Status::NoContact) (no_steps ? skipped : simulated_no_contact) += 1;
+      grasped += a[i].success ? 1 : 0;
+      if (no_steps && a[i].is_valid) CHECK(a[i].status == eval::Status::NoContact);
+    }
+    INFO(g->description.name << " / " << object->name << ": " << skipped << " skipped, " << simulated_no_contact
+                             << " no-contact simulated, " << grasped << " grasped");
+    CHECK(skipped > n / 10);   // the skip happens ...
+    CHECK(simulated_no_contact + grasped > 0);  // ... and the comparison covered simulated ones too
+  };
+  check(builtin_parallel(), builtin("mug"), 200);
+  if (const auto assets = test::shared_assets()) {
+    check(shared_hand(*assets, "allegro"), shared_object(*assets, "banana"), 120);
+  } else {
+    WARN("shared assets not found (set QDGRASP_ASSETS): the Allegro's free closing is not compared");
+  }
+}

@@ -82,6 +82,11 @@ struct BulletOptions {
   /// Measured on 2,000 Panda / bowl poses: every pose the seed called overlapping that true
   /// penetration missed lay within the two margins (2 mm). 0 = true penetration only.
   double overlap_margin = 0.001;
+  /// Exact saving (src/eval/bullet/free_closing.hpp): a pose whose closing sweep stays clear of
+  /// the object is not simulated; it gets the free closing's no-contact result, which is the
+  /// same, bit for bit, at every pose. Used for hands without gene joints, with gravity off and
+  /// base-frame shakes; elsewhere every pose is simulated.
+  bool skip_free_closing = true;
 
   [[nodiscard]] static std::vector<ShakeSpec> default_shakes() {
     return {ShakeSpec{"translation", 2, 0.2, 2.82, 64.0, 10.0, 20.0},

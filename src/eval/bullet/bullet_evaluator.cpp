@@ -21,9 +21,11 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <optional>
 
 #include "qdgrasp/common/rng.hpp"
 #include "qdgrasp/eval/collision_check.hpp"
+#include "free_closing.hpp"
 
 namespace qdgrasp::eval {
 
@@ -208,6 +210,15 @@ struct BulletEvaluator::Scene {
   std::mutex pool_mutex;
   std::vector<std::unique_ptr<Workspace>> pool;
 
+  /// Per synergy, the free closing (BulletOptions::skip_free_closing), recorded on first use;
+  /// nullopt inside = not usable for this hand or synergy.
+  std::mutex free_mutex;
+  std::vector<std::optional<std::optional<detail::FreeClosing>>> free_closing;
+  /// Below this distance from the object Bullet may create a contact point: the two hull margins
+  /// plus the contact-breaking threshold (0.02 times the smaller shape's angular motion disc, at
+  /// most the object's), with 1 mm to spare.
+  double contact_clearance = 0.0;
+
   Scene(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o, BulletOptions opt);
   [[nodiscard]] int hand_base_link() const noexcept { return mount_count - 1; }
   /// The object's collider: the compound of its convex parts (pybullet nests the V-HACD groups in
@@ -323,6 +334,10 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     s.points = part.vertices;
     object_parts.push_back(std::move(s));
   }
+  free_closing.resize(gripper->description.synergies.size());
+  btCompoundShape* compound = object_compound();
+  contact_clearance = 2.0 * kUrdfMargin + 0.02 * double(compound->getAngularMotionDisc()) + 0.001;
+  delete_compound(compound);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -958,6 +973,56 @@ std::vector<StepRecord> BulletEvaluator::trace(const prior::Grasp& grasp) const 
   return records;
 }
 
+namespace {
+
+/// The free closing of `grasp`'s synergy (BulletOptions::skip_free_closing), recorded on first use
+/// with the workspace `w` at a pose far from the object; nullptr when it does not apply.
+const detail::FreeClosing* free_closing(BulletEvaluator::Scene& s, BulletEvaluator::Workspace& w,
+                                        const prior::Grasp& grasp, const Eigen::VectorXd& q0) {
+  const BulletOptions& opt = s.options;
+  // The recorded trajectory stands for every pose only where nothing depends on the pose or the
+  // genome: no gravity, base-frame shakes (world-frame ones rotate the mount), no gene joints.
+  if (!opt.skip_free_closing || opt.world_shake_axes || !opt.gravity.isZero() ||
+      !s.gripper->description.gene_joints.empty() || !grasp.initial_joints.empty()) {
+    return nullptr;
+  }
+  const std::lock_guard<std::mutex> lock(s.free_mutex);
+  auto& slot = s.free_closing[std::size_t(grasp.synergy)];
+  if (!slot) {
+    const geometry::Aabb box = s.object->visual_bounds(geometry::Frame::Com);
+    Isometry3 far = Isometry3::Identity();
+    far.translation() = Vector3(0, 0, box.max.cwiseAbs().cwiseMax(box.min.cwiseAbs()).norm() + 2.0);
+    prior::Grasp g = grasp;
+    g.base_pose = far;
+    w.reset(far, q0, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
+    std::vector<StepRecord> records;
+    Trial t;
+    t.trace = &records;
+    simulate(w, g, t);
+    const bool free = t.status == Status::NoContact && !t.touched &&
+                      std::all_of(records.begin(), records.end(), [](const StepRecord& r) { return r.hand_points == 0; });
+    slot.emplace();
+    if (free) {
+      std::vector<Eigen::VectorXd> mount{Eigen::VectorXd::Zero(6)}, joints{q0};
+      for (const StepRecord& r : records) {
+        mount.push_back(r.mount);
+        joints.push_back(r.joints);
+      }
+      // 5 mm between checkpoints: a handful of pre-check queries per pose.
+      detail::FreeClosing closing = detail::make_free_closing(s.gripper->hand, mount, joints, s.contact_clearance, 0.005);
+      closing.result.status = Status::NoContact;
+      closing.result.is_valid = true;
+      closing.result.joints_after = t.joints_after;
+      closing.result.object_during_closing = t.closing;
+      closing.result.steps = t.steps;
+      *slot = std::move(closing);
+    }
+  }
+  return *slot ? &**slot : nullptr;
+}
+
+}  // namespace
+
 EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::uint64_t id) const {
   const Scene& s = *scene_;
   const BulletOptions& opt = s.options;
@@ -978,6 +1043,20 @@ EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::ui
     return out;
   }
   out.is_valid = true;
+
+  // A closing that stays clear of the object is the free one (free_closing.hpp): exact.
+  if (const detail::FreeClosing* free = free_closing(*scene_, *w, grasp, out.joints_before)) {
+    start = Clock::now();
+    const bool clear = detail::clear_of_object(*free, w->checker, grasp.base_pose);
+    out.time.precheck += seconds_since(start);
+    if (clear) {
+      out.status = Status::NoContact;
+      out.joints_after = free->result.joints_after;
+      out.object_during_closing = free->result.object_during_closing;
+      out.steps = free->result.steps;
+      return out;
+    }
+  }
 
   start = Clock::now();
   w->reset(grasp.base_pose, out.joints_before, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
