@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 0;
   int dr_trials = 0;
   std::string poses_file, from_run;
+  bool no_free_closing = false;
   app.add_option("--assets", assets, "assets folder")->capture_default_str();
   app.add_option("--hand", hand_name, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
   app.add_option("--object", object_name, "builtin:<name>, a name under assets/objects, or a file")->capture_default_str();
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--from-run", from_run, "replay every evaluation of a run (DIR/evaluations.csv, `qdgrasp run --evaluations`)")
       ->check(CLI::ExistingDirectory)->excludes(o_poses);
+  app.add_flag("--no-free-closing", no_free_closing, "simulate every closing (BulletOptions::skip_free_closing off)");
   CLI11_PARSE(app, argc, argv);
   try {
     const bench::Setup setup = bench::load_setup(assets, hand_name, object_name);
@@ -75,6 +77,7 @@ int main(int argc, char** argv) {
     eval::BulletOptions options;
     options.seed = seed;
     options.domain_randomisation.trials = dr_trials;
+    options.skip_free_closing = !no_free_closing;
     const eval::BulletEvaluator evaluator(hand, object, options);
 
     // The workload first (not timed), then the timed pipeline: map (genomes only), evaluate.
@@ -147,10 +150,10 @@ int main(int argc, char** argv) {
       return std::string(buf);
     };
     std::vector<char> extra_buf(4096);
-    std::snprintf(extra_buf.data(), extra_buf.size(), "\"workload\": \"%s\", \"classes\": {\"overlap\": %s, \"no_contact\": %s, \"grasped\": %s}, "
+    std::snprintf(extra_buf.data(), extra_buf.size(), "\"workload\": \"%s\", \"skip_free_closing\": %s, \"classes\": {\"overlap\": %s, \"no_contact\": %s, \"grasped\": %s}, "
                 "\"shares_by_phase\": {\"prior\": %.3f, \"precheck\": %.3f, \"closing\": %.3f, \"shaking\": %.3f, "
                 "\"other\": %.3f}",
-                workload.c_str(), per_class(eval::Status::Overlap).c_str(), per_class(eval::Status::NoContact).c_str(),
+                workload.c_str(), no_free_closing ? "false" : "true", per_class(eval::Status::Overlap).c_str(), per_class(eval::Status::NoContact).c_str(),
                 per_class(eval::Status::Grasped).c_str(), prior_seconds / thread_seconds, precheck / thread_seconds,
                 closing / thread_seconds, shaking / thread_seconds,
                 1.0 - (prior_seconds + precheck + closing + shaking) / thread_seconds);
