@@ -77,7 +77,8 @@ struct SearchConfig {
   /// says its results depend on the grasp alone (Evaluator::results_depend_on_id; the Bullet one
   /// without domain randomisation): the simulation starts from a clean state every time. The
   /// duplicates come from the mutation, which leaves each gene alone with probability 0.7, so a
-  /// child of k genes equals its parent with probability 0.7^k (8% for 7 genes).
+  /// child of k genes equals its parent with probability 0.7^k (8% for 7 genes). The run keeps
+  /// every valid result for this (under 1 kB each: ~100 MB for 100,000).
   bool reuse_results = true;
   /// The priors' scene: finder box, S_c normals, or the seed's own S_c (prior/prior.hpp).
   prior::PriorSceneOptions scene;
