@@ -3,7 +3,6 @@
 
 #include <chrono>
 #include <cstring>
-#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -140,13 +139,7 @@ struct GraspSearch::Impl {
     return GraspArchive(cells(), dim, {}, SuccessRule(IsSuccess{}, coin));
   }
 
-  /// Results of the genomes of one population. The seed's random-baseline loop evaluates its
-  /// members again and again; the simulation is deterministic (a clean state per evaluation), so
-  /// a repeat takes its first result instead of a second simulation.
-  using Repeats = std::map<std::vector<double>, eval::EvaluationResult>;
-
-  /// Every simulated genome of the run and its result (SearchConfig::reuse_results), keyed by the
-  /// genome's exact bits.
+  /// Results keyed by the genome's exact bits.
   struct GenomeHash {
     std::size_t operator()(const std::vector<double>& g) const noexcept {
       std::size_t h = 1469598103934665603ull;
@@ -158,7 +151,13 @@ struct GraspSearch::Impl {
       return h;
     }
   };
-  std::unordered_map<std::vector<double>, eval::EvaluationResult, GenomeHash> done;
+  using ResultsByGenome = std::unordered_map<std::vector<double>, eval::EvaluationResult, GenomeHash>;
+  /// Results of the genomes of one population. The seed's random-baseline loop evaluates its
+  /// members again and again; the simulation is deterministic (a clean state per evaluation), so
+  /// a repeat takes its first result instead of a second simulation.
+  using Repeats = ResultsByGenome;
+  /// Every simulated genome of the run and its result (SearchConfig::reuse_results).
+  ResultsByGenome done;
   [[nodiscard]] bool reusing() const { return config.reuse_results && !evaluator->results_depend_on_id(); }
 
   /// Maps and evaluates the columns of `genomes` (ids assigned in column order); with `repeats`,

@@ -959,17 +959,28 @@ bool BulletEvaluator::bullet_penetrates(const prior::Grasp& grasp) const {
   return w->contacts().penetrating;
 }
 
+namespace {
+
+/// The nominal trial of `grasp` from start configuration `q`, recording every step.
+Trial traced_trial(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, const Eigen::VectorXd& q,
+                   std::vector<StepRecord>& records) {
+  const BulletOptions& opt = w.scene.options;
+  w.reset(grasp.base_pose, q, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
+  Trial t;
+  t.trace = &records;
+  simulate(w, grasp, t);
+  return t;
+}
+
+}  // namespace
+
 std::vector<StepRecord> BulletEvaluator::trace(const prior::Grasp& grasp) const {
   check_grasp(grasp);
-  const BulletOptions& opt = scene_->options;
   const Eigen::VectorXd q = start_configuration(grasp);
   Lease w(*scene_);
   std::vector<StepRecord> records;
-  if (w->checker.check(grasp.base_pose, q, {false, true, opt.overlap_margin}).collides) return records;
-  w->reset(grasp.base_pose, q, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
-  Trial t;
-  t.trace = &records;
-  simulate(*w, grasp, t);
+  if (w->checker.check(grasp.base_pose, q, {false, true, scene_->options.overlap_margin}).collides) return records;
+  (void)traced_trial(*w, grasp, q, records);
   return records;
 }
 
@@ -994,11 +1005,8 @@ const detail::FreeClosing* free_closing(BulletEvaluator::Scene& s, BulletEvaluat
     far.translation() = Vector3(0, 0, box.max.cwiseAbs().cwiseMax(box.min.cwiseAbs()).norm() + 2.0);
     prior::Grasp g = grasp;
     g.base_pose = far;
-    w.reset(far, q0, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
     std::vector<StepRecord> records;
-    Trial t;
-    t.trace = &records;
-    simulate(w, g, t);
+    const Trial t = traced_trial(w, g, q0, records);
     const bool free = t.status == Status::NoContact && !t.touched &&
                       std::all_of(records.begin(), records.end(), [](const StepRecord& r) { return r.hand_points == 0; });
     slot.emplace();
@@ -1011,11 +1019,9 @@ const detail::FreeClosing* free_closing(BulletEvaluator::Scene& s, BulletEvaluat
       // Checkpoints 2.5 mm of motion apart: on 2,000 Allegro / banana genomes this skips 348 of
       // the 400 untouched no-contact poses (0.6 ms of queries each); 5 mm skipped 300, 1 mm 350.
       detail::FreeClosing closing = detail::make_free_closing(s.gripper->hand, mount, joints, s.contact_clearance, 0.0025);
-      closing.result.status = Status::NoContact;
-      closing.result.is_valid = true;
-      closing.result.joints_after = t.joints_after;
-      closing.result.object_during_closing = t.closing;
-      closing.result.steps = t.steps;
+      closing.joints_after = t.joints_after;
+      closing.object_during_closing = t.closing;
+      closing.steps = t.steps;
       *slot = std::move(closing);
     }
   }
@@ -1052,9 +1058,9 @@ EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::ui
     out.time.precheck += seconds_since(start);
     if (clear) {
       out.status = Status::NoContact;
-      out.joints_after = free->result.joints_after;
-      out.object_during_closing = free->result.object_during_closing;
-      out.steps = free->result.steps;
+      out.joints_after = free->joints_after;
+      out.object_during_closing = free->object_during_closing;
+      out.steps = free->steps;
       return out;
     }
   }

@@ -72,7 +72,12 @@ FreeClosing make_free_closing(const gripper::HandModel& hand, const std::vector<
   for (std::size_t first = 0; first < n;) {
     std::size_t last = first;
     double margin = moved(first, first);
-    while (last + 1 < n && moved(first, last + 1) <= spacing) margin = std::max(margin, moved(first, ++last));
+    while (last + 1 < n) {
+      const double m = moved(first, last + 1);
+      if (m > spacing) break;
+      margin = std::max(margin, m);
+      ++last;
+    }
     out.checkpoints.push_back({joints[first], clearance + margin});
     first = last + 1;
   }

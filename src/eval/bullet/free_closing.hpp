@@ -27,8 +27,10 @@ struct FreeClosing {
     double margin = 0;  // clearance + the most any hand point is away from it in the states it covers
   };
   std::vector<Checkpoint> checkpoints;
-  /// The free closing's evaluation (NoContact; joints after, steps), without pose or timing.
-  EvaluationResult result;
+  /// What a pose that stays clear gets besides Status::NoContact (the free closing's own values).
+  Eigen::VectorXd joints_after;
+  Displacement object_during_closing;
+  int steps = 0;
 };
 
 /// The trajectory's states: `mount[k]` (the six mount joints) and `joints[k]` (the hand's, in
