@@ -217,6 +217,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"method", config.method.name},
       {"hand", rc.hand},
       {"object", rc.object},
+      {"physics", rc.physics.physics},
       {"seed", config.seed},
       {"budget", config.budget},
       {"interrupted", g_stop.load()},
@@ -262,6 +263,7 @@ struct EvaluateOptions {
   unsigned threads = 0;
   std::uint64_t seed = 0;
   io::RunConfig scene;  // finder_box, contact_normals, contact_points for --genomes
+  std::string physics = "default";  // eval::apply_physics_preset
 };
 
 int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
@@ -281,6 +283,7 @@ int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
   requests.reserve(inputs.size());
   for (std::size_t i = 0; i < inputs.size(); ++i) requests.push_back({inputs[i].grasp, i});
   eval::BulletOptions physics;
+  eval::apply_physics_preset(physics, o.physics);
   physics.seed = o.seed;
   const eval::BulletEvaluator evaluator(scene.hand, scene.object, physics);
   const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
@@ -353,7 +356,9 @@ int evaluate(const EvaluateOptions& o) {
                        scene.hand->description.name, " has ", genes.size(), " gene joints, got ", o.init_joints.size(),
                        " values");
   for (std::size_t i = 0; i < o.init_joints.size(); ++i) grasp.initial_joints.push_back({genes[i].q_index, o.init_joints[i]});
-  const eval::BulletEvaluator evaluator(scene.hand, scene.object);
+  eval::BulletOptions physics;
+  eval::apply_physics_preset(physics, o.physics);
+  const eval::BulletEvaluator evaluator(scene.hand, scene.object, physics);
   const eval::EvaluationResult r = evaluator.evaluate({grasp, 0});
   if (!o.trace.empty()) write_trace(o.trace, evaluator.trace(grasp), *scene.hand);
   nlohmann::json shakes = nlohmann::json::array();
@@ -486,6 +491,9 @@ int main(int argc, char** argv) {
   const auto o_scene = add_scene_options(run_cmd, rc);
   auto* o_seed_loop = run_cmd->add_flag("--seed-random-baseline", rc.search.seed_random_baseline,
                                        "random baselines as the seed looped (generation 1 repeated, invalids replaced by duplicates)");
+  std::string physics_preset = "default";
+  auto* o_physics = run_cmd->add_option("--physics", physics_preset, "physics preset: default (the paper's protocol) or fast (docs/evaluator.md)")
+      ->check(CLI::IsMember(eval::physics_preset_names()))->capture_default_str();
   auto* o_record = run_cmd->add_flag("--evaluations", rc.record_evaluations,
                                      "also write evaluations.csv: every evaluation, valid or not (qdgrasp_bench_eval --from-run)");
 
@@ -524,6 +532,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--frame", eo.frame, "frame of --pose")->check(CLI::IsMember({"mesh", "com"}))->capture_default_str();
   eval_cmd->add_option("--synergy", eo.synergy, "synergy index")->capture_default_str();
   eval_cmd->add_option("--init-joints", eo.init_joints, "start values of the gene joints (Barrett spread)");
+  eval_cmd->add_option("--physics", eo.physics, "physics preset: default (the paper's protocol) or fast")
+      ->check(CLI::IsMember(eval::physics_preset_names()))->capture_default_str();
   eval_cmd->add_flag("--json", eo.json, "one JSON line");
   eval_cmd->add_option("--trace", eo.trace, "single pose: write the state after every Bullet step to this CSV");
 
@@ -560,9 +570,11 @@ int main(int argc, char** argv) {
         if (o_scene[0]->count()) file.finder_box = rc.finder_box;
         if (o_scene[1]->count()) file.contact_normals = rc.contact_normals;
         if (o_scene[2]->count()) file.contact_points = rc.contact_points;
+        if (o_physics->count()) eval::apply_physics_preset(file.physics, physics_preset);
         rc = file;
       } else {
         rc.search.method = pipeline::parse_method(method);
+        eval::apply_physics_preset(rc.physics, physics_preset);
       }
       return run(rc, out_dir);
     }

@@ -55,6 +55,8 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"cma", "learning_rate"}, c.search.cma_learning_rate);
   f(Path{"cma", "threshold_min"}, c.search.cma_threshold_min);
   auto& p = c.physics;
+  // The preset first: load_run_config applies it before the protocol keys, which override it.
+  f(Path{"physics"}, p.physics);
   f(Path{"protocol", "time_step"}, p.time_step);
   f(Path{"protocol", "solver_iterations"}, p.solver_iterations);
   f(Path{"protocol", "gravity"}, p.gravity);
@@ -62,6 +64,8 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"protocol", "rolling_friction"}, p.rolling_friction);
   f(Path{"protocol", "spinning_friction"}, p.spinning_friction);
   f(Path{"protocol", "closing_steps"}, p.closing_steps);
+  f(Path{"protocol", "closing_still_velocity"}, p.closing_still_velocity);
+  f(Path{"protocol", "closing_still_steps"}, p.closing_still_steps);
   f(Path{"protocol", "steps_per_target"}, p.steps_per_target);
   f(Path{"protocol", "world_shake_axes"}, p.world_shake_axes);
   f(Path{"protocol", "hold_max_velocity"}, p.hold_max_velocity);
@@ -270,6 +274,17 @@ RunConfig load_run_config(const std::filesystem::path& file, RunConfig base) {
   QDGRASP_THROW_UNLESS(root.IsMap() || root.IsNull(), file.string(), ": a run configuration is a map of keys");
   std::set<std::string> known = {"qdgrasp_version"};
   const std::string name = file.string();
+  // `physics: <preset>` sets its fields first (eval::apply_physics_preset); `protocol:` keys given
+  // beside it override them.
+  if (root.IsMap() && root["physics"]) {
+    std::string preset;
+    Reader{root, name, known}(Path{"physics"}, preset);
+    try {
+      eval::apply_physics_preset(base.physics, preset);
+    } catch (const Error& e) {
+      throw InvalidArgument(name + ": key 'physics': " + e.what());
+    }
+  }
   visit_fields(base, Reader{root, name, known});
   check_unknown(root, "", known, name);
   try {

@@ -592,3 +592,50 @@ TEST_CASE("A closing that stays clear of the object is not simulated, and its ou
     WARN("shared assets not found (set QDGRASP_ASSETS): the Allegro's free closing is not compared");
   }
 }
+
+TEST_CASE("Physics presets: the protocol by default, a faster named one, unknown names refused", "[eval][bullet][preset]") {
+  const auto& names = eval::physics_preset_names();
+  REQUIRE(names.size() >= 2);
+  CHECK(names[0] == "default");
+  eval::BulletOptions def;
+  eval::apply_physics_preset(def, "default");
+  const eval::BulletOptions untouched;
+  CHECK(def.time_step == untouched.time_step);
+  CHECK(def.solver_iterations == untouched.solver_iterations);
+  CHECK(def.closing_steps == untouched.closing_steps);
+  CHECK(def.closing_still_velocity == 0.0);
+  CHECK(def.steps_per_target == untouched.steps_per_target);
+
+  eval::BulletOptions fast;
+  fast.lateral_friction = 0.7;  // not a preset field: kept
+  eval::apply_physics_preset(fast, "fast");
+  CHECK(fast.physics == "fast");
+  CHECK(fast.lateral_friction == 0.7);
+  CHECK(fast.steps_per_target < def.steps_per_target);
+  CHECK(fast.closing_still_velocity > 0.0);
+  CHECK_NOTHROW(fast.validate());
+
+  eval::BulletOptions bad;
+  CHECK_THROWS_WITH(eval::apply_physics_preset(bad, "turbo"), Catch::Contains("turbo") && Catch::Contains("fast"));
+  bad.physics = "turbo";
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("physics 'turbo'"));
+
+  // The fast preset on the built-in gripper: a grasp keeps its full closing and is shaken for
+  // fewer steps; a pose that never touches ends its closing once the fingers are still.
+  const eval::BulletEvaluator slow(builtin_parallel(), builtin("box"), def), quick(builtin_parallel(), builtin("box"), fast);
+  const auto grasp = quick.evaluate(request(grasp_at(kCentred)));
+  CHECK(grasp.status == eval::Status::Grasped);
+  CHECK(grasp.fitness == slow.evaluate(request(grasp_at(kCentred))).fitness);
+  CHECK(grasp.steps == 1 + fast.closing_steps + 6 * fast.steps_per_target);
+  const Isometry3 far = pose(Vector3(0, 0, 0.5), kFingersDown);
+  eval::BulletOptions fast_simulated = fast;
+  fast_simulated.skip_free_closing = false;  // simulate it, so the early stop is what is tested
+  const eval::BulletEvaluator quick_simulated(builtin_parallel(), builtin("box"), fast_simulated);
+  const auto miss = quick_simulated.evaluate(request(grasp_at(far)));
+  CHECK(miss.status == eval::Status::NoContact);
+  CHECK(miss.steps < 1 + fast.closing_steps);
+  // Closed as without the stop, up to what a joint still moving slower than the threshold would
+  // have added (kp = 0.1: 0.01 m/s is 0.3 mm from the target).
+  const auto full = slow.evaluate(request(grasp_at(far)));
+  CHECK((miss.joints_after - full.joints_after).cwiseAbs().maxCoeff() < 1e-3);
+}

@@ -46,6 +46,26 @@ TEST_CASE("A partial file keeps the paper's defaults for the rest", "[io][config
   CHECK(c.physics.steps_per_target == 68);
 }
 
+TEST_CASE("A physics preset sets its fields, and protocol keys beside it override them", "[io][config]") {
+  test::ScratchDir dir("config_physics");
+  const io::RunConfig fast = io::load_run_config(dir.write("fast.yaml", "physics: fast\n"));
+  eval::BulletOptions expected;
+  eval::apply_physics_preset(expected, "fast");
+  CHECK(fast.physics.physics == "fast");
+  CHECK(fast.physics.steps_per_target == expected.steps_per_target);
+  CHECK(fast.physics.closing_still_velocity == expected.closing_still_velocity);
+  const io::RunConfig mixed =
+      io::load_run_config(dir.write("mixed.yaml", "physics: fast\nprotocol:\n  steps_per_target: 50\n"));
+  CHECK(mixed.physics.steps_per_target == 50);
+  CHECK(mixed.physics.closing_still_velocity == expected.closing_still_velocity);
+  // A run's config.yaml says which preset it started from and repeats every value.
+  const io::RunConfig back = io::load_run_config(dir.write("back.yaml", io::run_config_yaml(mixed)));
+  CHECK(back.physics.physics == "fast");
+  CHECK(back.physics.steps_per_target == 50);
+  CHECK_THROWS_WITH(io::load_run_config(dir.write("bad.yaml", "physics: turbo\n")),
+                    Catch::Contains("bad.yaml") && Catch::Contains("physics") && Catch::Contains("turbo"));
+}
+
 TEST_CASE("Bad configuration files are errors naming the file and the key", "[io][config]") {
   test::ScratchDir dir("config_bad");
   const auto fails = [&](const std::string& text, const std::string& what) {

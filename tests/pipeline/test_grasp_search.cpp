@@ -247,3 +247,66 @@ TEST_CASE("A genome evaluated before takes its first result: the same dataset, f
   pipeline::GraspSearch search(f.hand, f.object, noisy, f.config("contact_me_scs", 60));
   CHECK(search.run().evaluations_reused == 0);
 }
+
+TEST_CASE("Exact savings on real runs: thousands of evaluations, the same outcomes without them", "[pipeline][savings]") {
+  // Two real runs (the contact prior's near misses and grasps, the raw prior's mostly free
+  // closings) on the built-in gripper and mug, each with the exact savings on (results reused,
+  // free closings skipped) and off: every evaluation of the run, valid or not, must come out the
+  // same bit for bit. The shakes are left out (a shake runs the same code whether or not a
+  // saving was on before it; the reused results are compared whole), which keeps a few thousand
+  // evaluations to seconds.
+  const auto hand = std::make_shared<const gripper::Gripper>(gripper::load_gripper_preset("builtin:parallel"));
+  const auto object = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+  eval::BulletOptions with, without;
+  with.shakes.clear();
+  without.shakes.clear();
+  without.skip_free_closing = false;
+  const auto saving = std::make_shared<const eval::BulletEvaluator>(hand, object, with);
+  const auto simulating = std::make_shared<const eval::BulletEvaluator>(hand, object, without);
+  const auto all_evaluations = [&](const std::shared_ptr<const eval::BulletEvaluator>& evaluator, const std::string& method,
+                                   bool reuse, pipeline::IterationStats& last) {
+    pipeline::SearchConfig c;
+    c.method = pipeline::parse_method(method);
+    c.budget = 1500;
+    c.batch_size = 250;
+    c.threads = 2;
+    c.seed = 11;
+    c.reuse_results = reuse;
+    std::vector<pipeline::GraspRecord> all;
+    pipeline::GraspSearch search(hand, object, evaluator, c);
+    last = search.run(nullptr, [&](std::span<const pipeline::GraspRecord> r) { all.insert(all.end(), r.begin(), r.end()); });
+    return all;
+  };
+  std::size_t total = 0, skipped = 0, simulated = 0, reused = 0;
+  for (const std::string method : {"contact_me_scs", "me_scs"}) {
+    pipeline::IterationStats s_on, s_off;
+    const auto a = all_evaluations(saving, method, true, s_on);
+    const auto b = all_evaluations(simulating, method, false, s_off);
+    REQUIRE(a.size() == b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      INFO(method << " evaluation " << i);
+      REQUIRE(a[i].genome == b[i].genome);
+      const eval::EvaluationResult& x = a[i].result;
+      const eval::EvaluationResult& y = b[i].result;
+      REQUIRE(x.status == y.status);
+      REQUIRE(x.touched == y.touched);
+      REQUIRE(x.success == y.success);
+      REQUIRE(x.fitness == y.fitness);
+      REQUIRE(x.steps == y.steps);
+      REQUIRE(x.joints_after == y.joints_after);
+      REQUIRE(x.object_during_closing.translation == y.object_during_closing.translation);
+      REQUIRE(x.object_during_closing.rotation == y.object_during_closing.rotation);
+      const bool no_steps = x.time.stepping == 0.0 && x.time.setup == 0.0;
+      if (x.is_valid) (no_steps ? skipped : simulated) += 1;
+    }
+    total += a.size();
+    reused += s_on.evaluations_reused;
+    CHECK(s_off.evaluations_reused == 0);
+  }
+  INFO(total << " evaluations: " << skipped << " valid ones skipped or reused, " << simulated << " simulated, " << reused
+             << " reused");
+  CHECK(total >= 3000);
+  CHECK(skipped > 300);    // the savings happened ...
+  CHECK(simulated > 300);  // ... beside simulated ones
+  CHECK(reused > 0);
+}

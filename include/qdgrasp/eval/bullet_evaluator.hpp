@@ -59,6 +59,13 @@ struct BulletOptions {
   double rolling_friction = 0.01;
   double spinning_friction = 0.1;
   int closing_steps = 100;
+  /// > 0: the closing ends before closing_steps once, for closing_still_steps steps in a row,
+  /// every actuated joint has moved slower than this (rad/s or m/s) and the hand has no contact
+  /// point with the object: the fingers are closed and the object is at rest out of reach or
+  /// drifting away after a push (NoContact as good as decided; not exact, measured for the
+  /// "fast" preset in docs/evaluator.md). 0 (the protocol) runs every closing step.
+  double closing_still_velocity = 0.0;
+  int closing_still_steps = 3;
   int steps_per_target = 68;
   /// The shakes, in order (default: translation along base z, then rotation about base x).
   std::vector<ShakeSpec> shakes = default_shakes();
@@ -92,9 +99,22 @@ struct BulletOptions {
     return {ShakeSpec{"translation", 2, 0.2, 2.82, 64.0, 10.0, 20.0},
             ShakeSpec{"rotation", 3, std::numbers::pi / 4.0, 0.05, 1.0, 10.0, 100.0}};
   }
+  /// The physics preset these options started from (apply_physics_preset); recorded in a run's
+  /// config.yaml and summary.json. The fields above are what the simulation uses.
+  std::string physics = "default";
+
   /// Throws qdgrasp::InvalidArgument naming the field and the value.
   void validate() const;
 };
+
+/// Named physics presets (docs/evaluator.md, "Physics presets"): "default" is the paper's
+/// protocol (section 8, 509 steps of 1/240 s, 50 solver iterations); "fast" trades a measured
+/// amount of fidelity for speed (its agreement with "default" on real-run poses is in the docs).
+[[nodiscard]] const std::vector<std::string>& physics_preset_names();
+/// Sets the fields preset `name` defines (time step, solver iterations, closing steps and early
+/// stop, steps per shake target) on `options` and records the name; the other fields keep their values. Throws
+/// qdgrasp::InvalidArgument for an unknown name, listing the known ones.
+void apply_physics_preset(BulletOptions& options, const std::string& name);
 
 /// The state after one Bullet step of an evaluation (BulletEvaluator::trace): for comparing the
 /// dynamics with another simulator (the seed's pybullet) step by step, to find where they part.

@@ -760,11 +760,65 @@ struct Trial {
 
 }  // namespace
 
+namespace {
+
+/// The fields a physics preset sets (apply_physics_preset).
+struct PhysicsPreset {
+  const char* name;
+  double time_step;
+  int solver_iterations;
+  int closing_steps;
+  double closing_still_velocity;
+  int steps_per_target;
+};
+
+// "default": the paper's protocol (protocol 2 and 8.1: 1/240 s, 50 iterations, 100 closing steps,
+// 68 steps per shake target). "fast": measured in docs/evaluator.md, "Physics presets".
+constexpr PhysicsPreset kPresets[] = {
+    {"default", 1.0 / 240.0, 50, 100, 0.0, 68},
+    {"fast", 1.0 / 240.0, 50, 100, 0.01, 34},
+};
+
+}  // namespace
+
+const std::vector<std::string>& physics_preset_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const PhysicsPreset& p : kPresets) out.emplace_back(p.name);
+    return out;
+  }();
+  return names;
+}
+
+void apply_physics_preset(BulletOptions& options, const std::string& name) {
+  for (const PhysicsPreset& p : kPresets) {
+    if (name != p.name) continue;
+    options.time_step = p.time_step;
+    options.solver_iterations = p.solver_iterations;
+    options.closing_steps = p.closing_steps;
+    options.closing_still_velocity = p.closing_still_velocity;
+    options.steps_per_target = p.steps_per_target;
+    options.physics = name;
+    return;
+  }
+  std::string known;
+  for (const auto& n : physics_preset_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InvalidArgument("physics preset '" + name + "' is unknown (known: " + known + ")");
+}
+
 void BulletOptions::validate() const {
+  {
+    const auto& names = physics_preset_names();
+    QDGRASP_THROW_UNLESS(std::find(names.begin(), names.end(), physics) != names.end(), "BulletOptions: physics '",
+                         physics, "' is not a preset name");
+  }
   QDGRASP_THROW_UNLESS(std::isfinite(time_step) && time_step > 0.0, "BulletOptions: time_step must be > 0, got ", time_step);
   QDGRASP_THROW_UNLESS(solver_iterations > 0, "BulletOptions: solver_iterations must be > 0, got ", solver_iterations);
   QDGRASP_THROW_UNLESS(gravity.allFinite(), "BulletOptions: gravity must be finite");
   QDGRASP_THROW_UNLESS(closing_steps > 0, "BulletOptions: closing_steps must be > 0, got ", closing_steps);
+  QDGRASP_THROW_UNLESS(std::isfinite(closing_still_velocity) && closing_still_velocity >= 0.0,
+                       "BulletOptions: closing_still_velocity must be >= 0, got ", closing_still_velocity);
+  QDGRASP_THROW_UNLESS(closing_still_steps > 0, "BulletOptions: closing_still_steps must be > 0, got ", closing_still_steps);
   QDGRASP_THROW_UNLESS(steps_per_target > 0, "BulletOptions: steps_per_target must be > 0, got ", steps_per_target);
   for (const double f : {lateral_friction, rolling_friction, spinning_friction}) {
     QDGRASP_THROW_UNLESS(std::isfinite(f) && f >= 0.0, "BulletOptions: frictions must be >= 0, got ", f);
@@ -899,9 +953,21 @@ void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t
     w.position_control(k, 0.0, opt.finger_position_gain, opt.finger_velocity_gain, opt.hold_max_velocity, d.base_hold_force);
   }
   t.phase = "closing";
-  for (int i = 0; i < opt.closing_steps; ++i) {
+  int still = 0;  // consecutive steps with every actuated joint still and no contact (closing_still_velocity)
+  for (int i = 0; i < opt.closing_steps && (opt.closing_still_velocity <= 0 || still < opt.closing_still_steps); ++i) {
     if (!t.touched) t.touched = w.contacts().finger;
     if (!step(w, t)) return;
+    if (opt.closing_still_velocity > 0) {
+      // Only without any hand-object contact point (down to Bullet's breaking distance): the
+      // object is at rest or was pushed out and drifts away from a hand that no longer moves, so
+      // NoContact is as good as decided. A grasp keeps its full closing, whose squeeze shapes the
+      // shakes' outcome (measured: stopping grasps early cost 4 points of fitness agreement).
+      bool all_still = !w.contacts().hand;
+      for (const int link : s.actuated_link) {
+        all_still = all_still && std::abs(double(w.hand->getJointVel(link))) < opt.closing_still_velocity;
+      }
+      still = all_still ? still + 1 : 0;
+    }
   }
   t.success = w.contacts().finger;
   t.touched = t.touched || t.success;
