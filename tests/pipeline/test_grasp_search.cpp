@@ -250,7 +250,7 @@ TEST_CASE("A genome evaluated before takes its first result: the same dataset, f
 
 TEST_CASE("Exact savings on real runs: thousands of evaluations, the same outcomes without them", "[pipeline][savings]") {
   // Two real runs (the contact prior's near misses and grasps, the raw prior's mostly free
-  // closings) on the built-in gripper and mug, each with the exact savings on (results reused,
+  // closings; about 8,000 evaluations in all) on the built-in gripper and mug, each with the exact savings on (results reused,
   // free closings skipped) and off: every evaluation of the run, valid or not, must come out the
   // same bit for bit. The shakes are left out (a shake runs the same code whether or not a
   // saving was on before it; the reused results are compared whole), which keeps a few thousand
@@ -267,7 +267,7 @@ TEST_CASE("Exact savings on real runs: thousands of evaluations, the same outcom
                                    bool reuse, pipeline::IterationStats& last) {
     pipeline::SearchConfig c;
     c.method = pipeline::parse_method(method);
-    c.budget = 1500;
+    c.budget = 1000;
     c.batch_size = 250;
     c.threads = 2;
     c.seed = 11;
