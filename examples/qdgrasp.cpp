@@ -137,7 +137,11 @@ int run(const io::RunConfig& rc, const std::string& out) {
   write_csv_header(grasps, *scene.hand, Eigen::Index(search.prior().genome_size(*scene.hand)));
   stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
            "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
-           "evaluations_reused\n";
+           "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
+           "new_success_cells_per_evaluation,new_success_cells_per_cpu_second\n";
+  // What the generation bought (issue 14): successful 1 cm cells not found before, per valid
+  // evaluation and per CPU-second of this generation.
+  pipeline::IterationStats previous;
   // Every evaluation of the run (--evaluations), appended batch by batch as the search makes them.
   std::optional<io::EvaluationTableWriter> evaluations;
   if (rc.record_evaluations) {
@@ -188,8 +192,15 @@ int run(const io::RunConfig& rc, const std::string& out) {
     } else {
       stats << ',';
     }
+    const std::size_t new_cells = s.success_cells - previous.success_cells;
+    const std::size_t new_evaluations = s.evaluations - previous.evaluations;
+    const double new_cpu = s.cpu_seconds - previous.cpu_seconds;
     stats << ',' << s.evaluation_seconds << ',' << s.bookkeeping_seconds << ',' << io_seconds << ','
-          << s.evaluations_reused << '\n';
+          << s.evaluations_reused << ',' << s.cpu_seconds << ',' << s.robust_cells << ',' << new_cells << ','
+          << s.robust_cells - previous.robust_cells << ','
+          << (new_evaluations > 0 ? double(new_cells) / double(new_evaluations) : 0.0) << ','
+          << (new_cpu > 0 ? double(new_cells) / new_cpu : 0.0) << '\n';
+    previous = s;
     stats.flush();
     const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
     const double eta = rate > 0 ? double(config.budget > s.evaluations ? config.budget - s.evaluations : 0) / rate : 0.0;
@@ -230,6 +241,11 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"successes", last.successes},
       {"robust", last.robust},
       {"success_cells", last.success_cells},
+      {"robust_cells", last.robust_cells},
+      {"cpu_seconds", last.cpu_seconds},
+      {"success_cells_per_evaluation", last.evaluations > 0 ? double(last.success_cells) / double(last.evaluations) : 0.0},
+      {"success_cells_per_cpu_second", last.cpu_seconds > 0 ? double(last.success_cells) / last.cpu_seconds : 0.0},
+      {"robust_cells_per_cpu_second", last.cpu_seconds > 0 ? double(last.robust_cells) / last.cpu_seconds : 0.0},
       {"outcome_cells", last.outcome_cells},
       {"qd_score", last.qd_score},
       {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds}}},

@@ -3,7 +3,9 @@
 
 #include <chrono>
 #include <cstring>
+#include <ctime>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "qdgrasp/qd/algorithms.hpp"
@@ -44,6 +46,13 @@ std::vector<Method> build_methods() {
   out.push_back({"contact_cma_me", PriorKind::Contact, Algorithm::CmaMe});
   out.push_back({"approach_cma_me", PriorKind::Approach, Algorithm::CmaMe});
   return out;
+}
+
+/// CPU time of the whole process (every thread), s: what a run costs on a shared machine.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 }  // namespace
@@ -121,7 +130,9 @@ struct GraspSearch::Impl {
   std::uint64_t next_id = 0;
   IterationStats stats;
   std::chrono::steady_clock::time_point start;
+  double cpu_start = 0.0;
   GraspArchive outcome;  // protocol 10.5 / 11: success-first grid of everything evaluated
+  std::unordered_set<std::size_t> robust_cells;  // outcome-grid cells holding a robust success
   EvaluationObserver on_evaluations;
 
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
@@ -251,7 +262,10 @@ struct GraspSearch::Impl {
       (void)outcome.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
       if (r.result.success) {
         ++stats.successes;
-        if (r.result.fitness == int(r.result.shakes.size()) && r.result.fitness > 0) ++stats.robust;
+        if (r.result.fitness == int(r.result.shakes.size()) && r.result.fitness > 0) {
+          ++stats.robust;
+          robust_cells.insert(outcome.index_of(r.result.descriptor));
+        }
       }
       if (r.result.touched || r.result.success) reached.push_back(std::move(r));
     }
@@ -263,8 +277,10 @@ struct GraspSearch::Impl {
       if (outcome.payload(s).success) ++stats.success_cells;
       stats.qd_score += outcome.payload(s).fitness;
     }
+    stats.robust_cells = robust_cells.size();
     stats.bookkeeping_seconds += eval::seconds_since(t0);
     stats.wall_seconds = eval::seconds_since(start);
+    stats.cpu_seconds = process_cpu_seconds() - cpu_start;
     const bool go_on = observer ? observer(stats, reached) : true;
     ++stats.generation;
     return go_on && stats.evaluations <= config.budget;
@@ -393,6 +409,7 @@ GraspSearch::~GraspSearch() = default;
 IterationStats GraspSearch::run(const Observer& observer, const EvaluationObserver& on_evaluations) {
   Impl& s = *impl_;
   s.start = std::chrono::steady_clock::now();
+  s.cpu_start = process_cpu_seconds();
   s.on_evaluations = on_evaluations;
   switch (s.config.method.algorithm) {
     case Algorithm::Random: return s.run_random(observer);

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <set>
 
 #include "qdgrasp/eval/bullet_evaluator.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
@@ -213,7 +214,18 @@ TEST_CASE("Every evaluation reaches the evaluation observer, and the time is acc
     CHECK(all[r.id].result.steps == r.result.steps);
   }
   CHECK(last.evaluation_seconds > 0.0);
+  CHECK(last.cpu_seconds > 0.0);
   CHECK(last.bookkeeping_seconds >= 0.0);
+  // Robust cells: the outcome-grid cells of the robust successes among the records.
+  std::set<std::size_t> robust_cells;
+  const pipeline::BehaviourGrid grid = search.grid();
+  for (const auto& r : reached) {
+    if (!r.result.success || r.result.fitness != int(r.result.shakes.size())) continue;
+    const Eigen::Vector3d u = (r.result.descriptor - grid.lower).cwiseQuotient(grid.upper - grid.lower) * double(grid.bins);
+    robust_cells.insert(std::size_t(u.x()) + grid.bins * (std::size_t(u.y()) + grid.bins * std::size_t(u.z())));
+  }
+  CHECK(last.robust_cells == robust_cells.size());
+  CHECK(last.robust_cells <= last.success_cells);
   CHECK(last.evaluation_seconds + last.bookkeeping_seconds <= last.wall_seconds);
 }
 

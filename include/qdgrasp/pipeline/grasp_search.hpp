@@ -106,12 +106,16 @@ struct IterationStats {
   std::size_t robust = 0;           // fitness == number of shakes
   std::size_t outcome_cells = 0;    // filled cells of the outcome grid (every valid grasp)
   std::size_t success_cells = 0;    // cells of the outcome grid holding a success
+  std::size_t robust_cells = 0;     // cells of the outcome grid where a robust success was found
   double qd_score = 0.0;            // sum of fitness over the outcome grid's cells (protocol 11)
   /// Where the wall time went (cumulative seconds): mapping genomes and simulating them, and the
   /// bookkeeping of archives and statistics. The rest of wall_seconds is the algorithms' asking
   /// and the observers (writing files).
   double evaluation_seconds = 0.0;
   double bookkeeping_seconds = 0.0;
+  /// CPU time of the process since the run started (all threads, cumulative): the denominator of
+  /// "new successful cells per CPU-second" (stats.csv), what a user pays for (issue 14).
+  double cpu_seconds = 0.0;
 };
 
 /// The behaviour grid (protocol 4.1 / 4.3): a cube of side L = hand cube + object cube, centred on
