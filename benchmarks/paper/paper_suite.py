@@ -8,12 +8,14 @@ For every (hand, object) it
      cvg(G) after every generation; the random schemes with fresh genomes and / or with the
      seed's loop (--random-baseline; `qdgrasp run --seed-random-baseline`);
   3. writes the curves of cvg(G) against valid evaluations (mean and spread over seeds; the
-     paper's Fig. 4 per hand, Fig. 5 the prior comparison), the nu histograms of successful
+     paper's Fig. 4 per hand, Fig. 5 the prior comparison), the same against wall time (fig4t,
+     issue 14: what a user waits for), the nu histograms of successful
      contact_me_scs, contact_cma_mae and contact_rand grasps per hand (Fig. 6) and the
      per-method heat maps (Fig. 7);
   4. writes results.md: every method of a (hand, object) read at one count of valid
      evaluations against S_G and a pooled S_G, wall times, evaluations per second, what the
-     evaluations bought, the machine, and the paper's four findings checked against the numbers
+     evaluations bought, the wall seconds to given coverages of the seed's S_G, the machine,
+     and the paper's four findings checked against the numbers
      (--results publishes it with its figures, keeping the page's hand-written analysis).
 
 Presets: --quick (Panda and Allegro, two objects, 3 seeds, a reduced budget; 24 minutes on 2
@@ -59,6 +61,33 @@ def read_stats(run_dir):
     with open(os.path.join(run_dir, "stats.csv")) as f:
         return [(int(r["generation"]), int(r["evaluations"]), float(r["coverage"]) if r["coverage"] else 0.0)
                 for r in csv.DictReader(f)]
+
+
+def read_walls(run_dir):
+    """Wall seconds of the run after every generation: {generation: seconds}."""
+    with open(os.path.join(run_dir, "stats.csv")) as f:
+        return {int(r["generation"]): float(r["wall_seconds"]) for r in csv.DictReader(f)}
+
+
+def mean_curve(runs):
+    """Mean and sd over seeds of step curves [(x, value)], on the union of their x: [(x, mean, sd)]."""
+    grid = sorted({x for run_ in runs for x, _ in run_})
+    out = []
+    for x in grid:
+        values = [coverage_at(run_, x) for run_ in runs]
+        out.append((x, statistics.mean(values), statistics.pstdev(values)))
+    return out
+
+
+def time_to(curve_in_time, level):
+    """Wall seconds at which a [(seconds, cvg)] curve first reaches `level`, None if never."""
+    for t, v in curve_in_time:
+        if v >= level:
+            return t
+    return None
+
+
+TIME_LEVELS = (0.01, 0.02, 0.05, 0.10, 0.20, 0.30)  # coverages of the seed's S_G for the time-to-coverage table
 
 
 def interpolate(points, x):
@@ -204,6 +233,7 @@ def main():
             run_seconds[0] += json.load(f)["wall_seconds"]
     table = []   # rows of the results table
     curves = {}  # (hand, object, method) -> [(x, mean, sd)]
+    time_curves = {}  # the same against wall seconds
     # nu of successful grasps per (hand, object, method); contact_rand, the same prior without
     # optimisation, tells what physics alone selects.
     NU_METHODS = ("contact_me_scs", "contact_cma_mae", "contact_rand")
@@ -239,7 +269,7 @@ def main():
                        for v in variants(m, args.random_baseline or preset["random_baseline"])]
             pair_rows = []
             for label, method, flags in methods:
-                finals, walls, rates, points, profiles, valid = [], [], [], [], [], []
+                finals, walls, rates, points, profiles, valid, gen_walls = [], [], [], [], [], [], []
                 for seed in range(seeds):
                     out = os.path.join(base, label, "seed%d" % seed)
                     os.makedirs(os.path.dirname(out), exist_ok=True)
@@ -257,6 +287,7 @@ def main():
                     rates.append(summary["evaluations_all"] / max(summary["wall_seconds"], 1e-9))
                     valid.append(summary["evaluations"])
                     points.append(read_stats(out))
+                    gen_walls.append(read_walls(out))
                     profiles.append(profile(out))
                     if label in NU_METHODS:
                         nus.setdefault((hand, obj, label), []).extend(profiles[-1]["nus"])
@@ -266,10 +297,13 @@ def main():
                     values = [coverage_at([(e, v) for _, e, v in p], x) for p in points]
                     curve.append((x, statistics.mean(values), statistics.pstdev(values)))
                 curves[(hand, obj, label)] = curve
+                # The same coverage against wall time: what a user waits for.
+                time_curves[(hand, obj, label)] = mean_curve(
+                    [[(w[g], v) for g, _, v in p] for p, w in zip(points, gen_walls)])
                 table.append({"hand": hand, "object": obj, "method": label, "cvg_mean": statistics.mean(finals),
                               "cvg_sd": statistics.pstdev(finals), "wall": statistics.mean(walls),
                               "evals_per_s": statistics.mean(rates), "seeds": seeds, "budget": budget_of(hand),
-                              "profiles": profiles, "valid": valid, "points": points})
+                              "profiles": profiles, "valid": valid, "points": points, "gen_walls": gen_walls})
                 pair_rows.append(table[-1])
                 heat = os.path.join(base, label, "seed0", "heatmap.png")
                 if os.path.isfile(heat):
@@ -283,7 +317,7 @@ def main():
             seed_reference = reference_keys(seed_csv) if os.path.isfile(seed_csv) else None
             at = min(n for row in pair_rows for n in row["valid"])  # one evaluation count for every method
             for row in pair_rows:
-                profiles, points = row.pop("profiles"), row.pop("points")
+                profiles, points, gen_walls = row.pop("profiles"), row.pop("points"), row.pop("gen_walls")
                 values = [interpolate([(e, v) for _, e, v in p], at) for p in points]
                 row["cvg_mean"], row["cvg_sd"], row["at"] = statistics.mean(values), statistics.pstdev(values), at
                 values = [interpolate(curve_against(prof, pts, pooled), at) for prof, pts in zip(profiles, points)]
@@ -295,6 +329,11 @@ def main():
                               for prof, pts in zip(profiles, points)]
                     row["seed_mean"], row["seed_sd"] = statistics.mean(values), statistics.pstdev(values)
                     row["seed_size"] = len(seed_reference)
+                    # Time to coverage of the seed's S_G: wall seconds per seed to reach each level.
+                    in_time = [[(w[g], c) for (g, _, _), (_, c) in
+                                zip(pts, curve_against(prof, pts, seed_reference, "com_by_generation"))]
+                               for prof, pts, w in zip(profiles, points, gen_walls)]
+                    row["time_to"] = {level: [time_to(c, level) for c in in_time] for level in TIME_LEVELS}
                 # Per valid evaluation: successes, new successful positions; duplicates among the
                 # grasps that reached the object (the seed's random-baseline loop makes them).
                 row["success_rate"] = statistics.mean(p["successes"] / max(n, 1) for p, n in zip(profiles, row["valid"]))
@@ -318,6 +357,18 @@ def main():
                     for x, m, sd in curves[k]:
                         f.write("%d %.6f %.6f\n" % (x, m, sd))
                 plots.append("'%s' using 1:2:3 with yerrorlines title '%s'" % (dat, k[2]))
+            time_plots = []
+            for k in keys:
+                dat = os.path.join(figures, "%s_%s_wall.dat" % (name, k[2]))
+                with open(dat, "w") as f:
+                    for x, m, sd in time_curves[k]:
+                        f.write("%.3f %.6f %.6f\n" % (x, m, sd))
+                time_plots.append("'%s' using 1:2 with lines title '%s'" % (dat, k[2]))
+            gnuplot("set terminal pngcairo size 1000,650\nset output '%s'\nset title '%s: cvg(G) vs wall time "
+                    "(mean over %d seeds)' noenhanced\nset xlabel 'wall seconds'\nset ylabel 'cvg(G)'\n"
+                    "set key outside right noenhanced\nset grid\nplot %s\n" %
+                    (os.path.join(figures, "fig4t_%s.png" % name), name, seeds, ", ".join(time_plots)),
+                    os.path.join(figures, "fig4t_%s.gp" % name))
             for fig, subset in (("fig4", None), ("fig5", ("me_scs", "contact_me_scs", "approach_me_scs",
                                                           "antipodal_me_scs"))):
                 chosen = [p for p, k in zip(plots, keys) if subset is None or k[2] in subset]
@@ -416,8 +467,22 @@ def main():
         lines.append("| %s | %s | %s | %.2f | %.0f | %.0f%% |" % (row["hand"], row["object"], row["method"],
                                                              row["success_rate"], row["positions_per_k"],
                                                              100 * row["duplicates"]))
+    timed = [row for row in table if "time_to" in row]
+    if timed:
+        lines += ["", "Time to coverage of the seed's S_G: wall seconds until a run's successes cover each "
+                  "share of the seed's published reference set (mean over the seeds that reach it; reached / "
+                  "seeds in brackets).", "",
+                  "| hand | object | method | " + " | ".join("cvg %.2f" % l for l in TIME_LEVELS) + " |",
+                  "|---|---|---|" + "---|" * len(TIME_LEVELS)]
+        for row in timed:
+            cells = []
+            for level in TIME_LEVELS:
+                reached = [t for t in row["time_to"][level] if t is not None]
+                cells.append("%.0f s (%d/%d)" % (statistics.mean(reached), len(reached), len(row["time_to"][level]))
+                             if reached else "- (0/%d)" % len(row["time_to"][level]))
+            lines.append("| %s | %s | %s | %s |" % (row["hand"], row["object"], row["method"], " | ".join(cells)))
     lines += ["", "## The paper's findings, checked", ""] + ["- " + f for f in findings]
-    lines += ["", "Figures: %s (fig4_* per hand and object, fig5_* prior comparison, fig6_nu_<hand>.png, "
+    lines += ["", "Figures: %s (fig4_* per hand and object, fig4t_* the same against wall time, fig5_* prior comparison, fig6_nu_<hand>.png, "
               "fig7 heat maps in each object folder)." % figures]
     with open(os.path.join(args.out, "results.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
