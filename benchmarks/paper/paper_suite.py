@@ -350,20 +350,19 @@ def main():
             if not keys:
                 continue
             name = "%s_%s" % (hand.replace(":", "_"), obj.replace(":", "_"))
-            plots = []
-            for k in keys:
-                dat = os.path.join(figures, "%s_%s.dat" % (name, k[2]))
-                with open(dat, "w") as f:
-                    for x, m, sd in curves[k]:
-                        f.write("%d %.6f %.6f\n" % (x, m, sd))
-                plots.append("'%s' using 1:2:3 with yerrorlines title '%s'" % (dat, k[2]))
-            time_plots = []
-            for k in keys:
-                dat = os.path.join(figures, "%s_%s_wall.dat" % (name, k[2]))
-                with open(dat, "w") as f:
-                    for x, m, sd in time_curves[k]:
-                        f.write("%.3f %.6f %.6f\n" % (x, m, sd))
-                time_plots.append("'%s' using 1:2 with lines title '%s'" % (dat, k[2]))
+
+            def data_files(table_, suffix, style):
+                """One gnuplot data file per method of this pair (x, mean, sd); their plot clauses."""
+                out = []
+                for k in keys:
+                    dat = os.path.join(figures, "%s_%s%s.dat" % (name, k[2], suffix))
+                    with open(dat, "w") as f:
+                        for x, m, sd in table_[k]:
+                            f.write("%.3f %.6f %.6f\n" % (x, m, sd))
+                    out.append("'%s' %s title '%s'" % (dat, style, k[2]))
+                return out
+            plots = data_files(curves, "", "using 1:2:3 with yerrorlines")
+            time_plots = data_files(time_curves, "_wall", "using 1:2 with lines")
             gnuplot("set terminal pngcairo size 1000,650\nset output '%s'\nset title '%s: cvg(G) vs wall time "
                     "(mean over %d seeds)' noenhanced\nset xlabel 'wall seconds'\nset ylabel 'cvg(G)'\n"
                     "set key outside right noenhanced\nset grid\nplot %s\n" %
