@@ -3,21 +3,17 @@
 #pragma once
 
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <string>
 
+#include "qdgrasp/eval/evaluator.hpp"
 #include "qdgrasp/geometry/object_model.hpp"
 #include "qdgrasp/gripper/gripper.hpp"
 #include "qdgrasp/pipeline/resolve.hpp"
 
 namespace qdgrasp::bench {
 
-inline double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+inline double cpu_seconds() { return eval::process_cpu_seconds(); }
 
 struct Setup {
   std::string hand_name;

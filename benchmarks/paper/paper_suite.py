@@ -291,12 +291,7 @@ def main():
                     profiles.append(profile(out))
                     if label in NU_METHODS:
                         nus.setdefault((hand, obj, label), []).extend(profiles[-1]["nus"])
-                grid = sorted({e for p in points for _, e, _ in p})
-                curve = []
-                for x in grid:
-                    values = [coverage_at([(e, v) for _, e, v in p], x) for p in points]
-                    curve.append((x, statistics.mean(values), statistics.pstdev(values)))
-                curves[(hand, obj, label)] = curve
+                curves[(hand, obj, label)] = mean_curve([[(e, v) for _, e, v in p] for p in points])
                 # The same coverage against wall time: what a user waits for.
                 time_curves[(hand, obj, label)] = mean_curve(
                     [[(w[g], v) for g, _, v in p] for p, w in zip(points, gen_walls)])

@@ -3,7 +3,6 @@
 
 #include <chrono>
 #include <cstring>
-#include <ctime>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -46,13 +45,6 @@ std::vector<Method> build_methods() {
   out.push_back({"contact_cma_me", PriorKind::Contact, Algorithm::CmaMe});
   out.push_back({"approach_cma_me", PriorKind::Approach, Algorithm::CmaMe});
   return out;
-}
-
-/// CPU time of the whole process (every thread), s: what a run costs on a shared machine.
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 }  // namespace
@@ -280,7 +272,7 @@ struct GraspSearch::Impl {
     stats.robust_cells = robust_cells.size();
     stats.bookkeeping_seconds += eval::seconds_since(t0);
     stats.wall_seconds = eval::seconds_since(start);
-    stats.cpu_seconds = process_cpu_seconds() - cpu_start;
+    stats.cpu_seconds = eval::process_cpu_seconds() - cpu_start;
     const bool go_on = observer ? observer(stats, reached) : true;
     ++stats.generation;
     return go_on && stats.evaluations <= config.budget;
@@ -409,7 +401,7 @@ GraspSearch::~GraspSearch() = default;
 IterationStats GraspSearch::run(const Observer& observer, const EvaluationObserver& on_evaluations) {
   Impl& s = *impl_;
   s.start = std::chrono::steady_clock::now();
-  s.cpu_start = process_cpu_seconds();
+  s.cpu_start = eval::process_cpu_seconds();
   s.on_evaluations = on_evaluations;
   switch (s.config.method.algorithm) {
     case Algorithm::Random: return s.run_random(observer);

@@ -760,50 +760,31 @@ struct Trial {
 
 }  // namespace
 
-namespace {
-
-/// The fields a physics preset sets (apply_physics_preset).
-struct PhysicsPreset {
-  const char* name;
-  double time_step;
-  int solver_iterations;
-  int closing_steps;
-  double closing_still_velocity;
-  int steps_per_target;
-};
-
-// "default": the paper's protocol (protocol 2 and 8.1: 1/240 s, 50 iterations, 100 closing steps,
-// 68 steps per shake target). "fast": measured in docs/evaluator.md, "Physics presets".
-constexpr PhysicsPreset kPresets[] = {
-    {"default", 1.0 / 240.0, 50, 100, 0.0, 68},
-    {"fast", 1.0 / 240.0, 50, 100, 0.01, 34},
-};
-
-}  // namespace
-
 const std::vector<std::string>& physics_preset_names() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> out;
-    for (const PhysicsPreset& p : kPresets) out.emplace_back(p.name);
-    return out;
-  }();
+  static const std::vector<std::string> names = {"default", "fast"};
   return names;
 }
 
 void apply_physics_preset(BulletOptions& options, const std::string& name) {
-  for (const PhysicsPreset& p : kPresets) {
-    if (name != p.name) continue;
-    options.time_step = p.time_step;
-    options.solver_iterations = p.solver_iterations;
-    options.closing_steps = p.closing_steps;
-    options.closing_still_velocity = p.closing_still_velocity;
-    options.steps_per_target = p.steps_per_target;
-    options.physics = name;
-    return;
+  const auto& names = physics_preset_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw InvalidArgument("physics preset '" + name + "' is unknown (known: " + known + ")");
   }
-  std::string known;
-  for (const auto& n : physics_preset_names()) known += (known.empty() ? "" : ", ") + n;
-  throw InvalidArgument("physics preset '" + name + "' is unknown (known: " + known + ")");
+  // "default" is BulletOptions' own values, the paper's protocol (protocol 2 and 8.1); "fast"
+  // changes two of them (measured in docs/evaluator.md, "Physics presets").
+  const BulletOptions protocol;
+  options.time_step = protocol.time_step;
+  options.solver_iterations = protocol.solver_iterations;
+  options.closing_steps = protocol.closing_steps;
+  options.closing_still_velocity = protocol.closing_still_velocity;
+  options.steps_per_target = protocol.steps_per_target;
+  if (name == "fast") {
+    options.closing_still_velocity = 0.01;
+    options.steps_per_target = 34;
+  }
+  options.physics = name;
 }
 
 void BulletOptions::validate() const {
