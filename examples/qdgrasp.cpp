@@ -138,7 +138,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
   stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
            "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
            "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
-           "new_success_cells_per_evaluation,new_success_cells_per_cpu_second\n";
+           "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,candidates_redrawn,arm_shares\n";
   // What the generation bought (issue 14): successful 1 cm cells not found before, per valid
   // evaluation and per CPU-second of this generation.
   pipeline::IterationStats previous;
@@ -199,7 +199,12 @@ int run(const io::RunConfig& rc, const std::string& out) {
           << s.evaluations_reused << ',' << s.cpu_seconds << ',' << s.robust_cells << ',' << new_cells << ','
           << s.robust_cells - previous.robust_cells << ','
           << (new_evaluations > 0 ? double(new_cells) / double(new_evaluations) : 0.0) << ','
-          << (new_cpu > 0 ? double(new_cells) / new_cpu : 0.0) << '\n';
+          << (new_cpu > 0 ? double(new_cells) / new_cpu : 0.0) << ',' << s.candidates_redrawn << ',';
+    // The explore methods' portfolio (empty for the paper's methods): arm:share;arm:share...
+    for (std::size_t a = 0; a < s.arm_shares.size(); ++a) {
+      stats << (a ? ";" : "") << s.arm_shares[a].first << ':' << s.arm_shares[a].second;
+    }
+    stats << '\n';
     previous = s;
     stats.flush();
     const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
@@ -212,6 +217,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
     return !g_stop.load();
   };
   const pipeline::IterationStats last = search.run(observer, on_evaluations);
+  nlohmann::json arm_shares = nlohmann::json::object();  // the explore methods' last portfolio
+  for (const auto& [arm, share] : last.arm_shares) arm_shares[arm] = share;
   if (tty) std::fputc('\n', stderr);
   if (h5_schedule.last_written() != dataset.size() || dataset.empty()) {
     const auto io0 = std::chrono::steady_clock::now();
@@ -248,6 +255,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"robust_cells_per_cpu_second", last.cpu_seconds > 0 ? double(last.robust_cells) / last.cpu_seconds : 0.0},
       {"outcome_cells", last.outcome_cells},
       {"qd_score", last.qd_score},
+      {"candidates_redrawn", last.candidates_redrawn},
+      {"arm_shares", arm_shares},
       {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds}}},
       {"coverage", reference ? nlohmann::json(cvg.cvg()) : nlohmann::json(nullptr)},
       {"robust_coverage", reference ? nlohmann::json(cvg.robust_cvg()) : nlohmann::json(nullptr)},

@@ -3,6 +3,7 @@
 
 #include "qdgrasp/qd/algorithms.hpp"
 #include "qdgrasp/qd/archive.hpp"
+#include "qdgrasp/qd/bandit.hpp"
 #include "qdgrasp/qd/cma_es.hpp"
 #include "qdgrasp/qd/cvt_cells.hpp"
 #include "qdgrasp/qd/emitters.hpp"

@@ -54,6 +54,14 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"cma", "sigma0"}, c.search.cma_sigma0);
   f(Path{"cma", "learning_rate"}, c.search.cma_learning_rate);
   f(Path{"cma", "threshold_min"}, c.search.cma_threshold_min);
+  auto& x = c.search.explore;
+  f(Path{"explore", "p_min"}, x.p_min);
+  f(Path{"explore", "adaptation"}, x.adaptation);
+  f(Path{"explore", "skip_known_cells"}, x.skip_known_cells);
+  f(Path{"explore", "settled_after"}, x.settled_after);
+  f(Path{"explore", "tries"}, x.tries);
+  f(Path{"explore", "evaluation_cost"}, x.evaluation_cost);
+  f(Path{"explore", "redraw_cost"}, x.redraw_cost);
   auto& p = c.physics;
   // The preset first: load_run_config applies it before the protocol keys, which override it.
   f(Path{"physics"}, p.physics);

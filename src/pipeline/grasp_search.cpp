@@ -3,12 +3,15 @@
 
 #include <chrono>
 #include <cstring>
+#include <limits>
+#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
 #include "qdgrasp/qd/algorithms.hpp"
 #include "qdgrasp/qd/archive.hpp"
+#include "qdgrasp/qd/bandit.hpp"
 #include "qdgrasp/qd/selectors.hpp"
 #include "qdgrasp/qd/variation.hpp"
 
@@ -44,6 +47,8 @@ std::vector<Method> build_methods() {
   out.push_back({"cma_me", PriorKind::Raw, Algorithm::CmaMe});
   out.push_back({"contact_cma_me", PriorKind::Contact, Algorithm::CmaMe});
   out.push_back({"approach_cma_me", PriorKind::Approach, Algorithm::CmaMe});
+  // qdgrasp's own (issue 14), after the paper's.
+  for (const auto& [name, kind] : priors) out.push_back({std::string(name) + "_explore", kind, Algorithm::Explore});
   return out;
 }
 
@@ -83,6 +88,24 @@ const char* to_string(PriorKind kind) {
   return "?";
 }
 
+void ExploreOptions::validate() const {
+  QDGRASP_THROW_UNLESS(!sigmas.empty(), "explore.sigmas: needs at least one mutation sigma");
+  for (const double v : sigmas) {
+    QDGRASP_THROW_UNLESS(std::isfinite(v) && v > 0.0, "explore.sigmas: every sigma must be > 0, got ", v);
+  }
+  const std::size_t arms = sigmas.size() + 2;
+  QDGRASP_THROW_UNLESS(p_min >= 0.0 && p_min * double(arms) <= 1.0, "explore.p_min: must be in [0, 1 / ", arms,
+                       "] for ", arms, " arms, got ", p_min);
+  QDGRASP_THROW_UNLESS(adaptation > 0.0 && adaptation <= 1.0, "explore.adaptation: must be in (0, 1], got ",
+                       adaptation);
+  QDGRASP_THROW_UNLESS(tries > 0, "explore.tries: must be > 0");
+  QDGRASP_THROW_UNLESS(settled_after > 0, "explore.settled_after: must be > 0");
+  QDGRASP_THROW_UNLESS(std::isfinite(evaluation_cost) && evaluation_cost > 0.0,
+                       "explore.evaluation_cost: must be > 0, got ", evaluation_cost);
+  QDGRASP_THROW_UNLESS(std::isfinite(redraw_cost) && redraw_cost >= 0.0, "explore.redraw_cost: must be >= 0, got ",
+                       redraw_cost);
+}
+
 void SearchConfig::validate() const {
   QDGRASP_THROW_UNLESS(budget > 0, "budget: must be > 0");
   QDGRASP_THROW_UNLESS(batch_size > 0, "batch_size: must be > 0");
@@ -97,6 +120,7 @@ void SearchConfig::validate() const {
   QDGRASP_THROW_UNLESS(std::isfinite(cma_threshold_min), "cma_threshold_min: must be finite");
   QDGRASP_THROW_UNLESS(cell_size > 0.0, "cell_size: must be > 0, got ", cell_size);
   QDGRASP_THROW_UNLESS(max_resample_rounds > 0, "max_resample_rounds: must be > 0");
+  if (method.algorithm == Algorithm::Explore) explore.validate();
 }
 
 BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object, double cell_size) {
@@ -221,8 +245,10 @@ struct GraspSearch::Impl {
 
   /// Asks `ask(out, valid_in_last_round)` for batches until `batch_size` valid grasps are
   /// collected (protocol 10.4); the first round is told `batch_size`. `repeats`: see evaluate().
+  /// `seen`, when given, is shown every evaluated record, valid or not.
   template <typename Ask>
-  std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation, Repeats* repeats = nullptr) {
+  std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation, Repeats* repeats = nullptr,
+                                       const std::function<void(const GraspRecord&)>& seen = {}) {
     std::vector<GraspRecord> valid;
     qd::Matrix genomes(dim, Eigen::Index(config.batch_size));
     std::size_t valid_in_last_round = config.batch_size;
@@ -233,9 +259,10 @@ struct GraspSearch::Impl {
       ask(genomes, valid_in_last_round);
       valid_in_last_round = 0;
       for (auto& r : evaluate(genomes, generation, repeats)) {
-        if (r.result.is_valid) ++valid_in_last_round;
-        if (r.result.is_valid && valid.size() < config.batch_size) valid.push_back(std::move(r));
-        else if (r.result.is_valid) break;
+        if (seen) seen(r);
+        if (!r.result.is_valid) continue;
+        ++valid_in_last_round;
+        if (valid.size() < config.batch_size) valid.push_back(std::move(r));
       }
       if (!config.resample_invalid) break;
     }
@@ -346,6 +373,135 @@ struct GraspSearch::Impl {
     return stats;
   }
 
+  /// Algorithm::Explore (ExploreOptions; docs/qd-core.md "Explore").
+  IterationStats run_explore(const Observer& observer) {
+    const ExploreOptions& opt = config.explore;
+    const qd::Bounds box = qd::Bounds::symmetric(dim);
+    GraspArchive archive = make_grasp_archive(Rng::stream(config.seed, "archive-coin"));
+    qd::RandomEmitter uniform(box, config.batch_size, Rng::stream(config.seed, "initial"));
+    qd::CuriositySelector<IsSuccess> curiosity(IsSuccess{});
+    Rng rng = Rng::stream(config.seed, "explore");
+
+    // The arms: 0 = fresh prior samples, 1..S = Gaussian mutation at sigmas[i - 1] (at least one
+    // gene), S + 1 = iso+line (Vassiliades & Mouret 2018, pyribs' defaults).
+    std::vector<std::string> arm_names{"prior"};
+    std::vector<qd::GaussianMutation> gaussians;
+    for (const double sigma : opt.sigmas) {
+      gaussians.push_back({sigma, config.per_gene_probability, box, /*at_least_one_gene=*/true});
+      std::ostringstream name;
+      name << "gauss_" << sigma;
+      arm_names.push_back(name.str());
+    }
+    const qd::IsoLineVariation iso_line{0.01, 0.2, box};
+    arm_names.emplace_back("iso_line");
+    const std::size_t arms = arm_names.size();
+    qd::ProbabilityMatching bandit(arms, opt.p_min, opt.adaptation);
+
+    constexpr std::size_t kNoParent = std::numeric_limits<std::size_t>::max();
+    struct Origin {
+      std::size_t arm = 0;
+      std::size_t parent_cell = kNoParent;
+    };
+    std::unordered_map<std::uint64_t, Origin> origin;  // by evaluation id, this generation
+    std::vector<double> cost(arms), reward(arms);
+    std::vector<std::size_t> parents;
+    const auto key = [](const Eigen::Ref<const qd::Vector>& g) { return std::vector<double>(g.data(), g.data() + g.size()); };
+    // Successes found per cell of the outcome grid.
+    std::unordered_map<std::size_t, std::size_t> successes_in;
+    // Whether a candidate would only repeat what is known: simulated before, or mapped into a
+    // settled cell of the outcome grid, one that holds a robust success or `settled_after`
+    // successes none of which was robust (its descriptor is its base position, protocol 8.4).
+    const auto known = [&](const Eigen::Ref<const qd::Vector>& genome) {
+      if (reusing() && done.contains(key(genome))) return true;
+      if (!opt.skip_known_cells) return false;
+      const auto mapped = prior->map(genome, scene, *gripper);
+      const auto* g = std::get_if<prior::Grasp>(&mapped);
+      if (!g) return false;
+      const std::size_t cell = outcome.index_of(g->base_pose.translation());
+      if (robust_cells.contains(cell)) return true;
+      const auto it = successes_in.find(cell);
+      return it != successes_in.end() && it->second >= opt.settled_after;
+    };
+
+    const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
+      const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
+      if (archive.empty()) {
+        uniform.ask(archive, out);
+        for (Eigen::Index j = 0; j < out.cols(); ++j) origin[first_id + std::uint64_t(j)] = {0, kNoParent};
+        return;
+      }
+      const std::vector<std::size_t> counts = bandit.allocate(std::size_t(out.cols()));
+      Eigen::Index j = 0;
+      qd::Vector child(dim);
+      for (std::size_t a = 0; a < arms; ++a) {
+        for (std::size_t c = 0; c < counts[a]; ++c, ++j) {
+          std::size_t parent_cell = kNoParent;
+          for (std::size_t t = 0; t < opt.tries; ++t) {
+            if (a == 0) {
+              for (Eigen::Index i = 0; i < dim; ++i) child[i] = rng.uniform(-1.0, 1.0);
+            } else {
+              parents.clear();
+              curiosity.select(archive, a == arms - 1 ? 2 : 1, rng, parents);
+              const auto first = archive.elite(parents[0]);
+              parent_cell = first.cell;
+              if (a == arms - 1) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
+              else gaussians[a - 1].mutate(first.solution, child, rng);
+            }
+            if (t + 1 == opt.tries || !known(child)) break;
+            cost[a] += opt.redraw_cost;
+            ++stats.candidates_redrawn;
+          }
+          out.col(j) = child;
+          origin[first_id + std::uint64_t(j)] = {a, parent_cell};
+        }
+      }
+    };
+    // Every evaluated candidate costs its arm its steps (a reused result costs nothing).
+    const auto seen = [&](const GraspRecord& r) {
+      const Origin& o = origin.at(r.id);
+      cost[o.arm] += opt.evaluation_cost + double(r.result.steps);
+      if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
+    };
+
+    bool go_on = true;
+    std::unordered_set<std::size_t> new_success, new_robust;  // cells first found in this batch
+    while (go_on) {
+      std::fill(cost.begin(), cost.end(), 0.0);
+      std::fill(reward.begin(), reward.end(), 0.0);
+      stats.arm_shares.clear();
+      const std::vector<double> shares = archive.empty() ? std::vector<double>{1.0} : bandit.probabilities();
+      for (std::size_t a = 0; a < shares.size(); ++a) stats.arm_shares.emplace_back(arm_names[a], shares[a]);
+      auto batch = valid_batch(ask, stats.generation, nullptr, seen);
+      const auto t0 = std::chrono::steady_clock::now();
+      // What each child bought, before the outcome grid learns of it (report() below).
+      new_success.clear();
+      new_robust.clear();
+      for (const auto& r : batch) {
+        const Origin& o = origin.at(r.id);
+        const std::size_t cell = outcome.index_of(r.result.descriptor);
+        const auto elite = outcome.find(cell);
+        double bought = 0.0;
+        if (r.result.success && !(elite && elite->payload.success) && new_success.insert(cell).second) bought += 1.0;
+        const bool robust = r.result.success && r.result.fitness > 0 && r.result.fitness == int(r.result.shakes.size());
+        if (robust && !robust_cells.contains(cell) && new_robust.insert(cell).second) bought += 1.0;
+        reward[o.arm] += bought;
+        if (r.result.success) ++successes_in[cell];
+        if (o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, bought > 0.0);
+        (void)archive.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
+      }
+      // Reward per 1,000 steps (the scale is immaterial to probability matching). The first
+      // batch is all prior samples: learning from it would start the other arms at the floor.
+      if (stats.generation > 0) {
+        for (std::size_t a = 0; a < arms; ++a) bandit.update(a, 1000.0 * reward[a], cost[a]);
+      }
+      origin.clear();
+      stats.archive_size = archive.size();
+      stats.bookkeeping_seconds += eval::seconds_since(t0);
+      go_on = report(batch, observer);
+    }
+    return stats;
+  }
+
   IterationStats run_cma(bool mae, const Observer& observer) {
     qd::ArchiveOptions knobs;
     if (mae) {
@@ -409,6 +565,7 @@ IterationStats GraspSearch::run(const Observer& observer, const EvaluationObserv
     case Algorithm::MapElitesScs: return s.run_map_elites(qd::SuccessFirstSelector<IsSuccess>(IsSuccess{}), observer);
     case Algorithm::CmaMae: return s.run_cma(true, observer);
     case Algorithm::CmaMe: return s.run_cma(false, observer);
+    case Algorithm::Explore: return s.run_explore(observer);
   }
   return s.stats;
 }

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <set>
 
 #include "qdgrasp/eval/bullet_evaluator.hpp"
@@ -47,7 +49,10 @@ struct Fixture {
 }  // namespace
 
 TEST_CASE("Method names of the paper map to a prior and an algorithm", "[pipeline]") {
-  CHECK(pipeline::methods().size() == 16);
+  CHECK(pipeline::methods().size() == 19);  // the paper's 16, then the three explore methods
+  CHECK(pipeline::methods()[15].name == "approach_cma_me");
+  CHECK(pipeline::parse_method("antipodal_explore").algorithm == pipeline::Algorithm::Explore);
+  CHECK(pipeline::parse_method("antipodal_explore").prior == pipeline::PriorKind::Antipodal);
   const auto m = pipeline::parse_method("approach_me_scs");
   CHECK(m.prior == pipeline::PriorKind::Approach);
   CHECK(m.algorithm == pipeline::Algorithm::MapElitesScs);
@@ -102,6 +107,72 @@ TEST_CASE("One seed, one dataset: 1 and 2 threads give identical records", "[pip
     REQUIRE(a[i].result.fitness == b[i].result.fitness);
     REQUIRE(a[i].result.joints_after == b[i].result.joints_after);
   }
+}
+
+TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one dataset for any thread count",
+          "[pipeline][explore]") {
+  const Fixture f;
+  // Robust cells known before each generation, and where each generation's valid grasps land.
+  const auto settled_hits = [&](const std::string& method, pipeline::IterationStats* last) {
+    std::vector<pipeline::GraspRecord> all;
+    auto c = f.config(method, 150);
+    c.explore.tries = 64;
+    pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
+    *last = search.run({}, [&](std::span<const pipeline::GraspRecord> batch) { all.insert(all.end(), batch.begin(), batch.end()); });
+    const auto grid = search.grid();
+    const auto cell = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d u = ((p - grid.lower).array() / (grid.upper - grid.lower).array()) * double(grid.bins);
+      return std::array<long, 3>{long(std::floor(u.x())), long(std::floor(u.y())), long(std::floor(u.z()))};
+    };
+    std::set<std::array<long, 3>> robust_before, robust_now;
+    std::size_t generation = 0, hits = 0, valid_later = 0;
+    for (const auto& r : all) {
+      if (r.generation != generation) {
+        robust_before.insert(robust_now.begin(), robust_now.end());
+        generation = r.generation;
+      }
+      if (!r.result.is_valid) continue;
+      if (r.generation > 0) {
+        ++valid_later;
+        hits += robust_before.count(cell(r.result.descriptor));
+      }
+      if (r.result.success && r.result.fitness == int(r.result.shakes.size())) robust_now.insert(cell(r.result.descriptor));
+    }
+    REQUIRE(valid_later > 0);
+    return double(hits) / double(valid_later);
+  };
+  pipeline::IterationStats scs, explore;
+  const double scs_hits = settled_hits("contact_me_scs", &scs);
+  const double explore_hits = settled_hits("contact_explore", &explore);
+  INFO("contact_me_scs: " << scs_hits << " of its valid offspring in settled cells; contact_explore: " << explore_hits);
+  CHECK(scs_hits > 0.1);        // success-first selection keeps returning to robust cells
+  CHECK(explore_hits < 0.05);   // only a slot's last try may land there
+  CHECK(explore.candidates_redrawn > 0);
+  CHECK(scs.candidates_redrawn == 0);
+  CHECK(explore.evaluations_reused == 0);  // no genome simulated twice
+  CHECK(scs.evaluations_reused > 0);       // ME_scs repeats some (unmutated children)
+  // The portfolio: five arms whose shares sum to 1.
+  REQUIRE(explore.arm_shares.size() == 5);
+  double total = 0.0;
+  for (const auto& [name, share] : explore.arm_shares) total += share;
+  CHECK(total == Approx(1.0));
+  CHECK(explore.arm_shares.front().first == "prior");
+  CHECK(explore.arm_shares.back().first == "iso_line");
+  // Thread-independent, like every method.
+  const auto a = f.dataset(f.config("contact_explore", 60, 1));
+  const auto b = f.dataset(f.config("contact_explore", 60, 2));
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    REQUIRE(a[i].genome == b[i].genome);
+    REQUIRE(a[i].result.fitness == b[i].result.fitness);
+  }
+  // Bad settings name the field.
+  auto bad = f.config("contact_explore", 30);
+  bad.explore.sigmas.clear();
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.sigmas"));
+  bad = f.config("contact_explore", 30);
+  bad.explore.p_min = 0.5;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
 }
 
 TEST_CASE("Every algorithm runs: random sampling, ME_rand, CMA-MAE, CMA-ME", "[pipeline]") {

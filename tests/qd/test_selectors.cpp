@@ -91,3 +91,49 @@ TEST_CASE("FitnessRankedSelector: probability proportional to |A| - rank", "[sel
   CHECK(counts[1] / 1e5 == Approx(0.2).margin(0.01));
   CHECK(counts[0] / 1e5 == Approx(0.1).margin(0.01));
 }
+
+TEST_CASE("CuriositySelector: eligible elites only, and productive parents win tournaments",
+          "[selectors]") {
+  Rng rng(5);
+  std::vector<std::size_t> out;
+  SECTION("draws only eligible (successful) elites while some exist, else any") {
+    CuriositySelector<IsSuccess> selector(IsSuccess{});
+    const auto some = make_archive(100, 10);
+    selector.select(some, 500, rng, out);
+    REQUIRE(out.size() == 500);
+    for (auto slot : out) CHECK(some.payload(slot).success);
+    out.clear();
+    const auto none = make_archive(20, 0);
+    selector.select(none, 200, rng, out);
+    CHECK(std::set<std::size_t>(out.begin(), out.end()).size() > 10);
+  }
+  SECTION("scores follow credit, and a rewarded cell wins every tournament it enters") {
+    CuriositySelector<IsSuccess> selector(IsSuccess{});
+    const auto archive = make_archive(10, 10);
+    const std::size_t star = archive.elite(3).cell;
+    const std::size_t dud = archive.elite(7).cell;
+    selector.credit(star, true);
+    selector.credit(dud, false);
+    selector.credit(dud, false);
+    CHECK(selector.score(star) == 1.0);
+    CHECK(selector.score(dud) == -1.0);
+    CHECK(selector.score(archive.elite(0).cell) == 0.0);
+    std::size_t stars = 0, duds = 0;
+    const std::size_t n = 20000;
+    selector.select(archive, n, rng, out);
+    for (auto slot : out) {
+      stars += slot == 3;
+      duds += slot == 7;
+    }
+    // Tournaments of two among 10: the best is picked with P = 1 - (9/10)^2 = 0.19, the worst
+    // only when drawn twice, P = 0.01.
+    CHECK(double(stars) / n == Approx(0.19).margin(0.012));
+    CHECK(double(duds) / n == Approx(0.01).margin(0.004));
+  }
+  SECTION("bad options and an empty archive are errors") {
+    CHECK_THROWS_AS(CuriositySelector<IsSuccess>(IsSuccess{}, {1.0, 0.5, 0}), qdgrasp::InvalidArgument);
+    CuriositySelector<IsSuccess> selector(IsSuccess{});
+    const auto empty = make_archive(0, 0);
+    CHECK_THROWS_AS(selector.select(empty, 1, rng, out), qdgrasp::InvalidArgument);
+  }
+}

@@ -76,3 +76,31 @@ TEST_CASE("Variation operators reject bad settings with the value", "[variation]
                     Catch::Contains("expected 2"));
   CHECK_THROWS_AS((IsoLineVariation{std::nan(""), 0.2, {}}.validate(2)), qdgrasp::InvalidArgument);
 }
+
+TEST_CASE("GaussianMutation: at_least_one_gene never returns the parent, and is off by default",
+          "[variation]") {
+  const Eigen::Index n = 7;
+  const Vector parent = Vector::Constant(n, 0.25);
+  Vector child(n);
+  GaussianMutation paper{0.1, 0.3, Bounds::symmetric(n)};
+  CHECK_FALSE(paper.at_least_one_gene);
+  Rng a(9), b(9);
+  int copies = 0;
+  for (int t = 0; t < 4000; ++t) {
+    paper.mutate(parent, child, a);
+    if (child == parent) ++copies;
+  }
+  // DEAP's rule: a child equals its parent with probability 0.7^7 = 8.2%.
+  CHECK(copies == Approx(4000 * std::pow(0.7, 7)).margin(80));
+  GaussianMutation always = paper;
+  always.at_least_one_gene = true;
+  int changed_genes = 0;
+  for (int t = 0; t < 4000; ++t) {
+    always.mutate(parent, child, b);
+    const auto changed = (child.array() != parent.array()).count();
+    CHECK(changed >= 1);
+    changed_genes += int(changed);
+  }
+  // E[changed] = 7 * 0.3 + 0.7^7 (the one forced gene when no coin came up).
+  CHECK(changed_genes / 4000.0 == Approx(7 * 0.3 + std::pow(0.7, 7)).margin(0.08));
+}

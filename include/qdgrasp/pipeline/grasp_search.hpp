@@ -24,6 +24,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "qdgrasp/eval/evaluator.hpp"
@@ -32,7 +33,7 @@
 namespace qdgrasp::pipeline {
 
 enum class PriorKind { Contact, Approach, Antipodal, Raw };
-enum class Algorithm { Random, MapElitesUniform, MapElitesScs, CmaMae, CmaMe };
+enum class Algorithm { Random, MapElitesUniform, MapElitesScs, CmaMae, CmaMe, Explore };
 
 struct Method {
   std::string name;
@@ -42,12 +43,38 @@ struct Method {
 
 /// The paper's method names (contact_rand, approach_rand, antipodal_rand, me_rand, me_scs,
 /// contact_me_rand, contact_me_scs, approach_me_rand, approach_me_scs, antipodal_me_scs, cma_mae,
-/// contact_cma_mae, approach_cma_mae, cma_me, contact_cma_me, approach_cma_me).
+/// contact_cma_mae, approach_cma_mae, cma_me, contact_cma_me, approach_cma_me), then qdgrasp's own
+/// (contact_explore, approach_explore, antipodal_explore: ExploreOptions, docs/qd-core.md).
 [[nodiscard]] const std::vector<Method>& methods();
 /// Throws InvalidArgument listing the known names.
 [[nodiscard]] Method parse_method(const std::string& name);
 [[nodiscard]] std::unique_ptr<prior::Prior> make_prior(PriorKind kind);
 [[nodiscard]] const char* to_string(PriorKind kind);
+
+/// The explore methods (Algorithm::Explore, issue 14; docs/qd-core.md "Explore"): after a first
+/// batch of prior samples, each batch is shared by a bandit (qd::ProbabilityMatching) among
+/// fresh prior samples, Gaussian mutation at each of `sigmas` and iso+line variation, rewarded by
+/// the new successful and new robust cells each one found per simulation step; parents are
+/// chosen by curiosity (qd::CuriositySelector) among successful cells; a child always differs
+/// from its parent and from every genome simulated before; and a candidate whose cell is already
+/// settled (a robust success, or a few successes) is re-drawn before it is simulated (the descriptor is the commanded
+/// base position, known once the prior has mapped the genome, protocol 8.4).
+struct ExploreOptions {
+  std::vector<double> sigmas{0.02, 0.1, 0.3};
+  double p_min = 0.05;             // every arm keeps at least this share of a batch
+  double adaptation = 0.3;         // weight of the last batch in an arm's quality
+  /// Re-draw candidates whose cell is settled: it holds a robust success, or `settled_after`
+  /// successes none of which was robust.
+  bool skip_known_cells = true;
+  std::size_t settled_after = 1;  // measured: 1 covers more than 2 (docs/qd-core.md)
+  std::size_t tries = 8;           // draws per slot before a candidate is taken as it is
+  /// Cost of an evaluation besides its simulation steps (the collision pre-check and the set-up),
+  /// in steps; of a candidate re-drawn before evaluation (its mapping), in steps. Costs are
+  /// counted in steps, not seconds, so the bandit, and the run, do not depend on timing.
+  double evaluation_cost = 5.0;
+  double redraw_cost = 0.1;
+  void validate() const;
+};
 
 /// Every parameter of a run, with the paper's defaults.
 struct SearchConfig {
@@ -82,6 +109,7 @@ struct SearchConfig {
   bool reuse_results = true;
   /// The priors' scene: finder box, S_c normals, or the seed's own S_c (prior/prior.hpp).
   prior::PriorSceneOptions scene;
+  ExploreOptions explore;  // Algorithm::Explore only
   void validate() const;
 };
 
@@ -116,6 +144,10 @@ struct IterationStats {
   /// CPU time of the process since the run started (all threads, cumulative): the denominator of
   /// "new successful cells per CPU-second" (stats.csv), what a user pays for (issue 14).
   double cpu_seconds = 0.0;
+  /// Algorithm::Explore: candidates re-drawn before evaluation (cumulative: their cell held a
+  /// robust success, or the genome had been simulated), and each arm's share of the last batch.
+  std::size_t candidates_redrawn = 0;
+  std::vector<std::pair<std::string, double>> arm_shares;
 };
 
 /// The behaviour grid (protocol 4.1 / 4.3): a cube of side L = hand cube + object cube, centred on

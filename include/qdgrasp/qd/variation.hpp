@@ -56,6 +56,11 @@ struct GaussianMutation {
   double sigma = 0.1;
   double per_gene_probability = 0.3;
   Bounds bounds;
+  /// When no gene's coin came up, mutate one gene drawn uniformly, so a child is never an
+  /// unmutated copy of its parent (with 7 genes and p = 0.3, DEAP's mutGaussian leaves 8% of
+  /// children equal to their parent: a wasted evaluation). Off for the paper's methods, whose
+  /// random streams it would change.
+  bool at_least_one_gene = false;
 
   void validate(Eigen::Index dim) const {
     QDGRASP_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0,
@@ -72,8 +77,16 @@ struct GaussianMutation {
       for (Eigen::Index i = 0; i < child.size(); ++i) child[i] += sigma * rng.normal();
     } else {
       // DEAP's mutGaussian(indpb): an independent coin per gene.
+      bool mutated = false;
       for (Eigen::Index i = 0; i < child.size(); ++i) {
-        if (rng.bernoulli(per_gene_probability)) child[i] += sigma * rng.normal();
+        if (rng.bernoulli(per_gene_probability)) {
+          child[i] += sigma * rng.normal();
+          mutated = true;
+        }
+      }
+      if (at_least_one_gene && !mutated && child.size() > 0) {
+        const auto i = static_cast<Eigen::Index>(rng.below(static_cast<std::uint64_t>(child.size())));
+        child[i] += sigma * rng.normal();
       }
     }
     bounds.clip(child);

@@ -1,0 +1,44 @@
+#include <catch2/catch.hpp>
+
+#include <numeric>
+
+#include "qdgrasp/qd/bandit.hpp"
+
+using qdgrasp::qd::ProbabilityMatching;
+
+TEST_CASE("ProbabilityMatching: uniform at first, then shares follow reward per cost above a floor",
+          "[bandit]") {
+  ProbabilityMatching bandit(4, 0.05, 0.5);
+  const auto first = bandit.allocate(500);
+  CHECK(first == std::vector<std::size_t>{125, 125, 125, 125});
+  // Arm 0 buys 3 per unit cost, arm 1 buys 1, arms 2 and 3 nothing.
+  bandit.update(0, 30.0, 10.0);
+  bandit.update(1, 10.0, 10.0);
+  bandit.update(2, 0.0, 10.0);
+  bandit.update(3, 0.0, 10.0);
+  CHECK(bandit.quality()[0] == Approx(1.5));
+  CHECK(bandit.quality()[1] == Approx(0.5));
+  const auto p = bandit.probabilities();
+  CHECK(std::accumulate(p.begin(), p.end(), 0.0) == Approx(1.0));
+  CHECK(p[0] == Approx(0.05 + 0.8 * 0.75));
+  CHECK(p[1] == Approx(0.05 + 0.8 * 0.25));
+  CHECK(p[2] == Approx(0.05));
+  const auto counts = bandit.allocate(101);
+  CHECK(std::accumulate(counts.begin(), counts.end(), std::size_t{0}) == 101);
+  CHECK(counts[0] == 66);  // 65.65 + the largest remainder
+  CHECK(counts[2] >= 5);
+  // An arm that made nothing keeps its quality; the average forgets old batches.
+  bandit.update(0, 0.0, 0.0);
+  CHECK(bandit.quality()[0] == Approx(1.5));
+  bandit.update(0, 0.0, 10.0);
+  CHECK(bandit.quality()[0] == Approx(0.75));
+}
+
+TEST_CASE("ProbabilityMatching: bad settings are errors naming the value", "[bandit]") {
+  CHECK_THROWS_AS(ProbabilityMatching(0), qdgrasp::InvalidArgument);
+  CHECK_THROWS_AS(ProbabilityMatching(5, 0.3), qdgrasp::InvalidArgument);
+  CHECK_THROWS_AS(ProbabilityMatching(2, 0.1, 0.0), qdgrasp::InvalidArgument);
+  ProbabilityMatching bandit(2);
+  CHECK_THROWS_AS(bandit.update(2, 1.0, 1.0), qdgrasp::InvalidArgument);
+  CHECK_THROWS_AS(bandit.update(0, -1.0, 1.0), qdgrasp::InvalidArgument);
+}
