@@ -55,6 +55,8 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"cma", "learning_rate"}, c.search.cma_learning_rate);
   f(Path{"cma", "threshold_min"}, c.search.cma_threshold_min);
   auto& x = c.search.explore;
+  f(Path{"explore", "sigmas"}, x.sigmas);
+  f(Path{"explore", "iso_line"}, x.iso_line);
   f(Path{"explore", "p_min"}, x.p_min);
   f(Path{"explore", "adaptation"}, x.adaptation);
   f(Path{"explore", "skip_known_cells"}, x.skip_known_cells);
@@ -150,6 +152,14 @@ struct Reader {
     if (!n) return;
     QDGRASP_THROW_UNLESS(n.IsSequence() && n.size() == 3, file, ": key '", dotted(path), "' must be [x, y, z]");
     for (std::size_t i = 0; i < 3; ++i) v[Eigen::Index(i)] = as<double>(n[i], path, "a number");
+  }
+  void operator()(const Path& path, std::vector<double>& v) const {
+    mark(path);
+    const YAML::Node n = child(root, path);
+    if (!n) return;
+    QDGRASP_THROW_UNLESS(n.IsSequence(), file, ": key '", dotted(path), "' must be a list of numbers");
+    v.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) v.push_back(as<double>(n[i], path, "a list of numbers"));
   }
   void operator()(const Path& path, double& low, double& high) const {
     mark(path);

@@ -89,11 +89,10 @@ const char* to_string(PriorKind kind) {
 }
 
 void ExploreOptions::validate() const {
-  QDGRASP_THROW_UNLESS(!sigmas.empty(), "explore.sigmas: needs at least one mutation sigma");
   for (const double v : sigmas) {
     QDGRASP_THROW_UNLESS(std::isfinite(v) && v > 0.0, "explore.sigmas: every sigma must be > 0, got ", v);
   }
-  const std::size_t arms = sigmas.size() + 2;
+  const std::size_t arms = 1 + sigmas.size() + (iso_line ? 1 : 0);
   QDGRASP_THROW_UNLESS(p_min >= 0.0 && p_min * double(arms) <= 1.0, "explore.p_min: must be in [0, 1 / ", arms,
                        "] for ", arms, " arms, got ", p_min);
   QDGRASP_THROW_UNLESS(adaptation > 0.0 && adaptation <= 1.0, "explore.adaptation: must be in (0, 1], got ",
@@ -378,7 +377,6 @@ struct GraspSearch::Impl {
     const ExploreOptions& opt = config.explore;
     const qd::Bounds box = qd::Bounds::symmetric(dim);
     GraspArchive archive = make_grasp_archive(Rng::stream(config.seed, "archive-coin"));
-    qd::RandomEmitter uniform(box, config.batch_size, Rng::stream(config.seed, "initial"));
     qd::CuriositySelector<IsSuccess> curiosity(IsSuccess{});
     Rng rng = Rng::stream(config.seed, "explore");
 
@@ -393,8 +391,9 @@ struct GraspSearch::Impl {
       arm_names.push_back(name.str());
     }
     const qd::IsoLineVariation iso_line{0.01, 0.2, box};
-    arm_names.emplace_back("iso_line");
+    if (opt.iso_line) arm_names.emplace_back("iso_line");
     const std::size_t arms = arm_names.size();
+    const std::size_t iso_arm = opt.iso_line ? arms - 1 : arms;  // none when off
     qd::ProbabilityMatching bandit(arms, opt.p_min, opt.adaptation);
 
     constexpr std::size_t kNoParent = std::numeric_limits<std::size_t>::max();
@@ -406,31 +405,34 @@ struct GraspSearch::Impl {
     std::vector<double> cost(arms), reward(arms);
     std::vector<std::size_t> parents;
     const auto key = [](const Eigen::Ref<const qd::Vector>& g) { return std::vector<double>(g.data(), g.data() + g.size()); };
-    // Successes found per cell of the outcome grid.
+    // Successes found per cell of the outcome grid, and the cells claimed by a candidate of the
+    // batch being drawn (siblings of one parent often map into one cell).
     std::unordered_map<std::size_t, std::size_t> successes_in;
+    std::unordered_set<std::size_t> claimed;
+    constexpr std::size_t kNoCell = std::numeric_limits<std::size_t>::max();
     // Whether a candidate would only repeat what is known: simulated before, or mapped into a
-    // settled cell of the outcome grid, one that holds a robust success or `settled_after`
-    // successes none of which was robust (its descriptor is its base position, protocol 8.4).
-    const auto known = [&](const Eigen::Ref<const qd::Vector>& genome) {
+    // cell of the outcome grid that is settled (it holds a robust success, or `settled_after`
+    // successes none of which was robust) or claimed in this batch. The descriptor is the base
+    // position (protocol 8.4), known once the prior has mapped the genome. `cell`: where it maps.
+    const auto known = [&](const Eigen::Ref<const qd::Vector>& genome, std::size_t& cell) {
+      cell = kNoCell;
       if (reusing() && done.contains(key(genome))) return true;
       if (!opt.skip_known_cells) return false;
       const auto mapped = prior->map(genome, scene, *gripper);
       const auto* g = std::get_if<prior::Grasp>(&mapped);
       if (!g) return false;
-      const std::size_t cell = outcome.index_of(g->base_pose.translation());
-      if (robust_cells.contains(cell)) return true;
+      cell = outcome.index_of(g->base_pose.translation());
+      if (robust_cells.contains(cell) || claimed.contains(cell)) return true;
       const auto it = successes_in.find(cell);
       return it != successes_in.end() && it->second >= opt.settled_after;
     };
 
     const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
-      if (archive.empty()) {
-        uniform.ask(archive, out);
-        for (Eigen::Index j = 0; j < out.cols(); ++j) origin[first_id + std::uint64_t(j)] = {0, kNoParent};
-        return;
-      }
-      const std::vector<std::size_t> counts = bandit.allocate(std::size_t(out.cols()));
+      // Until a grasp is archived there are no parents: the whole batch is prior samples.
+      std::vector<std::size_t> counts(arms, 0);
+      if (archive.empty()) counts[0] = std::size_t(out.cols());
+      else counts = bandit.allocate(std::size_t(out.cols()));
       Eigen::Index j = 0;
       qd::Vector child(dim);
       for (std::size_t a = 0; a < arms; ++a) {
@@ -441,13 +443,18 @@ struct GraspSearch::Impl {
               for (Eigen::Index i = 0; i < dim; ++i) child[i] = rng.uniform(-1.0, 1.0);
             } else {
               parents.clear();
-              curiosity.select(archive, a == arms - 1 ? 2 : 1, rng, parents);
+              curiosity.select(archive, a == iso_arm ? 2 : 1, rng, parents);
               const auto first = archive.elite(parents[0]);
               parent_cell = first.cell;
-              if (a == arms - 1) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
+              if (a == iso_arm) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
               else gaussians[a - 1].mutate(first.solution, child, rng);
             }
-            if (t + 1 == opt.tries || !known(child)) break;
+            std::size_t cell = kNoCell;
+            const bool repeat = known(child, cell);
+            if (!repeat || t + 1 == opt.tries) {
+              if (cell != kNoCell) claimed.insert(cell);
+              break;
+            }
             cost[a] += opt.redraw_cost;
             ++stats.candidates_redrawn;
           }
@@ -471,6 +478,7 @@ struct GraspSearch::Impl {
       stats.arm_shares.clear();
       const std::vector<double> shares = archive.empty() ? std::vector<double>{1.0} : bandit.probabilities();
       for (std::size_t a = 0; a < shares.size(); ++a) stats.arm_shares.emplace_back(arm_names[a], shares[a]);
+      claimed.clear();
       auto batch = valid_batch(ask, stats.generation, nullptr, seen);
       const auto t0 = std::chrono::steady_clock::now();
       // What each child bought, before the outcome grid learns of it (report() below).

@@ -112,31 +112,40 @@ TEST_CASE("One seed, one dataset: 1 and 2 threads give identical records", "[pip
 TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one dataset for any thread count",
           "[pipeline][explore]") {
   const Fixture f;
-  // Robust cells known before each generation, and where each generation's valid grasps land.
+  // The mug: an object large enough that 150 evaluations do not settle every reachable cell.
+  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  // Settled cells (a success found) before each generation, and where each generation's valid
+  // grasps land.
   const auto settled_hits = [&](const std::string& method, pipeline::IterationStats* last) {
     std::vector<pipeline::GraspRecord> all;
     auto c = f.config(method, 150);
     c.explore.tries = 64;
-    pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
-    *last = search.run({}, [&](std::span<const pipeline::GraspRecord> batch) { all.insert(all.end(), batch.begin(), batch.end()); });
+    pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
     const auto grid = search.grid();
     const auto cell = [&](const Eigen::Vector3d& p) {
       const Eigen::Vector3d u = ((p - grid.lower).array() / (grid.upper - grid.lower).array()) * double(grid.bins);
       return std::array<long, 3>{long(std::floor(u.x())), long(std::floor(u.y())), long(std::floor(u.z()))};
     };
-    std::set<std::array<long, 3>> robust_before, robust_now;
-    std::size_t generation = 0, hits = 0, valid_later = 0;
+    // Settled by the end of each generation: the successes the run kept (the dataset; valid
+    // grasps beyond a full batch are simulated but not kept, protocol 10.4).
+    std::vector<std::set<std::array<long, 3>>> settled_after_generation;
+    *last = search.run(
+        [&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> kept) {
+          auto settled = settled_after_generation.empty() ? std::set<std::array<long, 3>>{} : settled_after_generation.back();
+          for (const auto& r : kept) {
+            if (r.result.success) settled.insert(cell(r.result.descriptor));
+          }
+          REQUIRE(settled_after_generation.size() == s.generation);
+          settled_after_generation.push_back(std::move(settled));
+          return true;
+        },
+        [&](std::span<const pipeline::GraspRecord> batch) { all.insert(all.end(), batch.begin(), batch.end()); });
+    std::size_t hits = 0, valid_later = 0;
     for (const auto& r : all) {
-      if (r.generation != generation) {
-        robust_before.insert(robust_now.begin(), robust_now.end());
-        generation = r.generation;
-      }
-      if (!r.result.is_valid) continue;
-      if (r.generation > 0) {
-        ++valid_later;
-        hits += robust_before.count(cell(r.result.descriptor));
-      }
-      if (r.result.success && r.result.fitness == int(r.result.shakes.size())) robust_now.insert(cell(r.result.descriptor));
+      if (!r.result.is_valid || r.generation == 0) continue;
+      ++valid_later;
+      hits += settled_after_generation[r.generation - 1].count(cell(r.result.descriptor));
     }
     REQUIRE(valid_later > 0);
     return double(hits) / double(valid_later);
@@ -145,8 +154,9 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   const double scs_hits = settled_hits("contact_me_scs", &scs);
   const double explore_hits = settled_hits("contact_explore", &explore);
   INFO("contact_me_scs: " << scs_hits << " of its valid offspring in settled cells; contact_explore: " << explore_hits);
-  CHECK(scs_hits > 0.1);        // success-first selection keeps returning to robust cells
-  CHECK(explore_hits < 0.05);   // only a slot's last try may land there
+  CHECK(scs_hits > 0.1);        // success-first selection keeps returning to settled cells
+  CHECK(explore_hits < 0.08);   // a slot's last try, where the reachable cells are settled
+  CHECK(explore_hits < scs_hits / 4);
   CHECK(explore.candidates_redrawn > 0);
   CHECK(scs.candidates_redrawn == 0);
   CHECK(explore.evaluations_reused == 0);  // no genome simulated twice
@@ -168,7 +178,7 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   }
   // Bad settings name the field.
   auto bad = f.config("contact_explore", 30);
-  bad.explore.sigmas.clear();
+  bad.explore.sigmas = {0.1, -0.2};
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.sigmas"));
   bad = f.config("contact_explore", 30);
   bad.explore.p_min = 0.5;

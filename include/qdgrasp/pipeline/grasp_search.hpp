@@ -60,14 +60,15 @@ struct Method {
 /// settled (a robust success, or a few successes) is re-drawn before it is simulated (the descriptor is the commanded
 /// base position, known once the prior has mapped the genome, protocol 8.4).
 struct ExploreOptions {
-  std::vector<double> sigmas{0.02, 0.1, 0.3};
+  std::vector<double> sigmas{0.02, 0.1, 0.3};  // one Gaussian-mutation arm each (may be empty)
+  bool iso_line = true;                         // an iso+line arm
   double p_min = 0.05;             // every arm keeps at least this share of a batch
   double adaptation = 0.3;         // weight of the last batch in an arm's quality
   /// Re-draw candidates whose cell is settled: it holds a robust success, or `settled_after`
   /// successes none of which was robust.
   bool skip_known_cells = true;
   std::size_t settled_after = 1;  // measured: 1 covers more than 2 (docs/qd-core.md)
-  std::size_t tries = 8;           // draws per slot before a candidate is taken as it is
+  std::size_t tries = 32;          // draws per slot before a candidate is taken as it is
   /// Cost of an evaluation besides its simulation steps (the collision pre-check and the set-up),
   /// in steps; of a candidate re-drawn before evaluation (its mapping), in steps. Costs are
   /// counted in steps, not seconds, so the bandit, and the run, do not depend on timing.
