@@ -439,7 +439,10 @@ struct GraspSearch::Impl {
         for (std::size_t c = 0; c < counts[a]; ++c, ++j) {
           std::size_t parent_cell = kNoParent;
           for (std::size_t t = 0; t < opt.tries; ++t) {
-            if (a == 0) {
+            // A mutation arm whose draws all land in known cells (a small sigma inside a settled
+            // region) takes a prior sample for its last draw.
+            parent_cell = kNoParent;
+            if (a == 0 || t + 1 == opt.tries) {
               for (Eigen::Index i = 0; i < dim; ++i) child[i] = rng.uniform(-1.0, 1.0);
             } else {
               parents.clear();

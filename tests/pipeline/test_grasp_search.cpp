@@ -155,7 +155,7 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   const double explore_hits = settled_hits("contact_explore", &explore);
   INFO("contact_me_scs: " << scs_hits << " of its valid offspring in settled cells; contact_explore: " << explore_hits);
   CHECK(scs_hits > 0.1);        // success-first selection keeps returning to settled cells
-  CHECK(explore_hits < 0.08);   // a slot's last try, where the reachable cells are settled
+  CHECK(explore_hits < 0.05);   // a slot's last try, where the reachable cells are settled
   CHECK(explore_hits < scs_hits / 4);
   CHECK(explore.candidates_redrawn > 0);
   CHECK(scs.candidates_redrawn == 0);
