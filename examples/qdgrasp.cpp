@@ -138,7 +138,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
   stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
            "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
            "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
-           "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,candidates_redrawn,arm_shares\n";
+           "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,success_poses,candidates_redrawn,arm_shares\n";
   // What the generation bought (issue 14): successful 1 cm cells not found before, per valid
   // evaluation and per CPU-second of this generation.
   pipeline::IterationStats previous;
@@ -199,7 +199,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
           << s.evaluations_reused << ',' << s.cpu_seconds << ',' << s.robust_cells << ',' << new_cells << ','
           << s.robust_cells - previous.robust_cells << ','
           << (new_evaluations > 0 ? double(new_cells) / double(new_evaluations) : 0.0) << ','
-          << (new_cpu > 0 ? double(new_cells) / new_cpu : 0.0) << ',' << s.candidates_redrawn << ',';
+          << (new_cpu > 0 ? double(new_cells) / new_cpu : 0.0) << ',' << s.success_poses << ','
+          << s.candidates_redrawn << ',';
     // The explore methods' portfolio (empty for the paper's methods): arm:share;arm:share...
     for (std::size_t a = 0; a < s.arm_shares.size(); ++a) {
       stats << (a ? ";" : "") << s.arm_shares[a].first << ':' << s.arm_shares[a].second;
@@ -249,6 +250,9 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"robust", last.robust},
       {"success_cells", last.success_cells},
       {"robust_cells", last.robust_cells},
+      {"success_poses", last.success_poses},
+      {"approach_directions_per_success_cell",
+       last.success_cells > 0 ? double(last.success_poses) / double(last.success_cells) : 0.0},
       {"cpu_seconds", last.cpu_seconds},
       {"success_cells_per_evaluation", last.evaluations > 0 ? double(last.success_cells) / double(last.evaluations) : 0.0},
       {"success_cells_per_cpu_second", last.cpu_seconds > 0 ? double(last.success_cells) / last.cpu_seconds : 0.0},

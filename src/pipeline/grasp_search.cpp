@@ -133,6 +133,22 @@ BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::Ob
   return g;
 }
 
+std::size_t direction_bin(const Eigen::Vector3d& direction, std::size_t k) {
+  QDGRASP_THROW_UNLESS(k > 0 && direction.allFinite() && direction.norm() > 0.0,
+                       "direction_bin: needs k > 0 and a finite non-zero direction");
+  Eigen::Index axis = 0;
+  (void)direction.cwiseAbs().maxCoeff(&axis);
+  const std::size_t face = std::size_t(2 * axis + (direction[axis] < 0.0 ? 1 : 0));
+  // Tangent coordinates of the face, in [-1, 1]; the angle is uniform in them (atan), so the
+  // bins are of nearly equal solid angle.
+  const double m = std::abs(direction[axis]);
+  const auto cell = [&](Eigen::Index i) {
+    const double u = std::atan(direction[(axis + i) % 3] / m) / (M_PI / 4.0);  // [-1, 1]
+    return std::min(k - 1, std::size_t((u + 1.0) * 0.5 * double(k)));
+  };
+  return (face * k + cell(1)) * k + cell(2);
+}
+
 struct GraspSearch::Impl {
   std::shared_ptr<const gripper::Gripper> gripper;
   std::shared_ptr<const geometry::ObjectModel> object;
@@ -148,6 +164,7 @@ struct GraspSearch::Impl {
   double cpu_start = 0.0;
   GraspArchive outcome;  // protocol 10.5 / 11: success-first grid of everything evaluated
   std::unordered_set<std::size_t> robust_cells;  // outcome-grid cells holding a robust success
+  std::unordered_set<std::size_t> success_poses;  // (outcome cell, direction bin) of the successes
   EvaluationObserver on_evaluations;
 
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
@@ -280,6 +297,8 @@ struct GraspSearch::Impl {
       (void)outcome.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
       if (r.result.success) {
         ++stats.successes;
+        const Eigen::Vector3d approach = r.result.base_pose.linear() * gripper->description.approach_axis;
+        success_poses.insert(outcome.index_of(r.result.descriptor) * 54 + direction_bin(approach, 3));
         if (r.result.fitness == int(r.result.shakes.size()) && r.result.fitness > 0) {
           ++stats.robust;
           robust_cells.insert(outcome.index_of(r.result.descriptor));
@@ -296,6 +315,7 @@ struct GraspSearch::Impl {
       stats.qd_score += outcome.payload(s).fitness;
     }
     stats.robust_cells = robust_cells.size();
+    stats.success_poses = success_poses.size();
     stats.bookkeeping_seconds += eval::seconds_since(t0);
     stats.wall_seconds = eval::seconds_since(start);
     stats.cpu_seconds = eval::process_cpu_seconds() - cpu_start;

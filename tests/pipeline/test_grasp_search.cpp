@@ -403,3 +403,31 @@ TEST_CASE("Exact savings on real runs: thousands of evaluations, the same outcom
   CHECK(simulated > 300);  // ... beside simulated ones
   CHECK(reused > 0);
 }
+
+TEST_CASE("direction_bin: 54 bins of near-equal solid angle, and successes counted by position and direction",
+          "[pipeline][explore]") {
+  std::set<std::size_t> faces;
+  for (int a = 0; a < 3; ++a) {
+    for (const double s : {1.0, -1.0}) faces.insert(pipeline::direction_bin(s * Eigen::Vector3d::Unit(a), 3));
+  }
+  CHECK(faces.size() == 6);
+  // Uniform directions: every bin is hit, none more than twice as often as another.
+  Rng rng(11);
+  std::vector<int> count(54, 0);
+  for (int i = 0; i < 54000; ++i) {
+    const Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+    const std::size_t b = pipeline::direction_bin(d, 3);
+    REQUIRE(b < 54);
+    ++count[b];
+  }
+  const auto [lo, hi] = std::minmax_element(count.begin(), count.end());
+  CHECK(*lo > 0);
+  CHECK(double(*hi) / double(*lo) < 2.0);
+  CHECK_THROWS_AS(pipeline::direction_bin(Eigen::Vector3d::Zero()), InvalidArgument);
+  // A run counts each success's (cell, direction) once.
+  const Fixture f;
+  pipeline::IterationStats last;
+  const auto data = f.dataset(f.config("contact_me_scs", 60), &last);
+  CHECK(last.success_poses >= last.success_cells);
+  CHECK(last.success_poses <= last.successes);
+}

@@ -136,6 +136,10 @@ struct IterationStats {
   std::size_t outcome_cells = 0;    // filled cells of the outcome grid (every valid grasp)
   std::size_t success_cells = 0;    // cells of the outcome grid holding a success
   std::size_t robust_cells = 0;     // cells of the outcome grid where a robust success was found
+  /// Ways to hold the object: distinct (outcome cell, approach-direction bin) pairs among the
+  /// successes (direction_bin: 54 bins of about 30 degrees). success_poses / success_cells is the
+  /// number of distinct approach directions per successful position.
+  std::size_t success_poses = 0;
   double qd_score = 0.0;            // sum of fitness over the outcome grid's cells (protocol 11)
   /// Where the wall time went (cumulative seconds): mapping genomes and simulating them, and the
   /// bookkeeping of archives and statistics. The rest of wall_seconds is the algorithms' asking
@@ -160,6 +164,12 @@ struct BehaviourGrid {
 };
 [[nodiscard]] BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object,
                                            double cell_size);
+
+/// The bin of a direction on the sphere: the cube face its largest component points to (6 faces)
+/// times a k x k grid of that face in the face's tangent coordinates (6 k^2 bins; k = 3 gives 54,
+/// about 30 degrees across). Used for the approach direction (Gripper::approach_axis in the COM
+/// frame) of a grasp.
+[[nodiscard]] std::size_t direction_bin(const Eigen::Vector3d& direction, std::size_t k = 3);
 
 class GraspSearch {
  public:
