@@ -494,7 +494,7 @@ int main(int argc, char** argv) {
   auto* o_hand = run_cmd->add_option("--hand", rc.hand, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
   auto* o_object = run_cmd->add_option("--object", rc.object, "builtin:<name>, a name under <assets>/objects, or a URDF / mesh file")
       ->capture_default_str();
-  auto* o_method = run_cmd->add_option("--method", method, "a method of the paper (qdgrasp list)")->capture_default_str();
+  auto* o_method = run_cmd->add_option("--method", method, "a method (qdgrasp list): the paper's, or qdgrasp's *_explore")->capture_default_str();
   auto* o_budget = run_cmd->add_option("--budget", rc.search.budget, "valid evaluations")->capture_default_str()->check(CLI::PositiveNumber);
   auto* o_threads = run_cmd->add_option("--threads", rc.search.threads, "evaluation threads (0 = all cores)")->capture_default_str();
   auto* o_seed = run_cmd->add_option("--seed", rc.search.seed, "seed of everything random")->capture_default_str();

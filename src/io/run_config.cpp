@@ -61,6 +61,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "adaptation"}, x.adaptation);
   f(Path{"explore", "skip_known_cells"}, x.skip_known_cells);
   f(Path{"explore", "settled_after"}, x.settled_after);
+  f(Path{"explore", "dead_after"}, x.dead_after);
   f(Path{"explore", "tries"}, x.tries);
   f(Path{"explore", "evaluation_cost"}, x.evaluation_cost);
   f(Path{"explore", "redraw_cost"}, x.redraw_cost);

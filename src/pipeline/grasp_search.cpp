@@ -99,6 +99,7 @@ void ExploreOptions::validate() const {
                        adaptation);
   QDGRASP_THROW_UNLESS(tries > 0, "explore.tries: must be > 0");
   QDGRASP_THROW_UNLESS(settled_after > 0, "explore.settled_after: must be > 0");
+  QDGRASP_THROW_UNLESS(dead_after > 0, "explore.dead_after: must be > 0");
   QDGRASP_THROW_UNLESS(std::isfinite(evaluation_cost) && evaluation_cost > 0.0,
                        "explore.evaluation_cost: must be > 0, got ", evaluation_cost);
   QDGRASP_THROW_UNLESS(std::isfinite(redraw_cost) && redraw_cost >= 0.0, "explore.redraw_cost: must be >= 0, got ",
@@ -429,6 +430,10 @@ struct GraspSearch::Impl {
     // batch being drawn (siblings of one parent often map into one cell).
     std::unordered_map<std::size_t, std::size_t> successes_in;
     std::unordered_set<std::size_t> claimed;
+    // Overlapping and valid candidates per cell: a cell where candidates keep overlapping the
+    // object (inside it, or hugging it) is never settled by a success, and the other rules would
+    // steer the search into it.
+    std::unordered_map<std::size_t, std::size_t> overlaps_in, valid_in;
     constexpr std::size_t kNoCell = std::numeric_limits<std::size_t>::max();
     // Whether a candidate would only repeat what is known: simulated before, or mapped into a
     // cell of the outcome grid that is settled (it holds a robust success, or `settled_after`
@@ -443,6 +448,10 @@ struct GraspSearch::Impl {
       if (!g) return false;
       cell = outcome.index_of(g->base_pose.translation());
       if (robust_cells.contains(cell) || claimed.contains(cell)) return true;
+      if (const auto o = overlaps_in.find(cell); o != overlaps_in.end() && o->second >= opt.dead_after &&
+                                                 !valid_in.contains(cell)) {
+        return true;
+      }
       const auto it = successes_in.find(cell);
       return it != successes_in.end() && it->second >= opt.settled_after;
     };
@@ -490,6 +499,11 @@ struct GraspSearch::Impl {
     const auto seen = [&](const GraspRecord& r) {
       const Origin& o = origin.at(r.id);
       cost[o.arm] += opt.evaluation_cost + double(r.result.steps);
+      if (r.result.status != eval::Status::InvalidPose) {
+        const std::size_t cell = outcome.index_of(r.grasp.base_pose.translation());
+        if (r.result.is_valid) ++valid_in[cell];
+        else if (r.result.status == eval::Status::Overlap) ++overlaps_in[cell];
+      }
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };
 
