@@ -430,10 +430,10 @@ struct GraspSearch::Impl {
     // batch being drawn (siblings of one parent often map into one cell).
     std::unordered_map<std::size_t, std::size_t> successes_in;
     std::unordered_set<std::size_t> claimed;
-    // Overlapping and valid candidates per cell: a cell where candidates keep overlapping the
-    // object (inside it, or hugging it) is never settled by a success, and the other rules would
-    // steer the search into it.
-    std::unordered_map<std::size_t, std::size_t> overlaps_in, valid_in;
+    // Candidates evaluated per cell (valid or overlapping): a cell where they keep overlapping
+    // the object or failing is never settled by a success, and the other rules would steer the
+    // search into it.
+    std::unordered_map<std::size_t, std::size_t> tried_in;
     constexpr std::size_t kNoCell = std::numeric_limits<std::size_t>::max();
     // Whether a candidate would only repeat what is known: simulated before, or mapped into a
     // cell of the outcome grid that is settled (it holds a robust success, or `settled_after`
@@ -448,10 +448,7 @@ struct GraspSearch::Impl {
       if (!g) return false;
       cell = outcome.index_of(g->base_pose.translation());
       if (robust_cells.contains(cell) || claimed.contains(cell)) return true;
-      if (const auto o = overlaps_in.find(cell); o != overlaps_in.end() && o->second >= opt.dead_after &&
-                                                 !valid_in.contains(cell)) {
-        return true;
-      }
+      if (const auto t = tried_in.find(cell); t != tried_in.end() && t->second >= opt.dead_after) return true;
       const auto it = successes_in.find(cell);
       return it != successes_in.end() && it->second >= opt.settled_after;
     };
@@ -499,11 +496,7 @@ struct GraspSearch::Impl {
     const auto seen = [&](const GraspRecord& r) {
       const Origin& o = origin.at(r.id);
       cost[o.arm] += opt.evaluation_cost + double(r.result.steps);
-      if (r.result.status != eval::Status::InvalidPose) {
-        const std::size_t cell = outcome.index_of(r.grasp.base_pose.translation());
-        if (r.result.is_valid) ++valid_in[cell];
-        else if (r.result.status == eval::Status::Overlap) ++overlaps_in[cell];
-      }
+      if (r.result.status != eval::Status::InvalidPose) ++tried_in[outcome.index_of(r.grasp.base_pose.translation())];
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };
 

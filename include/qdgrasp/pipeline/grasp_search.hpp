@@ -68,7 +68,8 @@ struct ExploreOptions {
   /// successes none of which was robust.
   bool skip_known_cells = true;
   std::size_t settled_after = 1;  // measured: 1 covers more than 2 (docs/qd-core.md)
-  /// A cell where `dead_after` candidates overlapped the object and none was valid is settled too.
+  /// A cell where `dead_after` candidates were evaluated (valid or overlapping) without a success
+  /// is settled too: tried out.
   std::size_t dead_after = 4;
   std::size_t tries = 32;          // draws per slot before a candidate is taken as it is
   /// Cost of an evaluation besides its simulation steps (the collision pre-check and the set-up),
