@@ -173,9 +173,8 @@ void EvaluationTableWriter::append(const EvaluationInput& in, const eval::Evalua
                        : r.status == eval::Status::InvalidPose    ? "mapping_failed"
                        : r.status == eval::Status::PhysicsFailure ? "error: physics failure"
                                                                   : "";
-  const bool robust = r.success && r.fitness == int(r.shakes.size()) && !r.shakes.empty();
   out << ',' << int(r.is_valid) << ',' << reason << ',' << int(r.touched) << ',' << int(r.success) << ','
-      << int(robust) << ',' << r.fitness;
+      << int(r.robust()) << ',' << r.fitness;
   for (std::size_t s = 0; s < shakes_.size(); ++s) {
     if (s < r.shakes.size()) {
       const auto& sh = r.shakes[s];

@@ -150,6 +150,13 @@ std::size_t direction_bin(const Eigen::Vector3d& direction, std::size_t k) {
   return (face * k + cell(1)) * k + cell(2);
 }
 
+namespace {
+// Approach directions counted by IterationStats::success_poses: direction_bin with a 3 x 3 grid
+// per cube face, 54 bins.
+constexpr std::size_t kDirectionGrid = 3;
+constexpr std::size_t kDirectionBins = 6 * kDirectionGrid * kDirectionGrid;
+}  // namespace
+
 struct GraspSearch::Impl {
   std::shared_ptr<const gripper::Gripper> gripper;
   std::shared_ptr<const geometry::ObjectModel> object;
@@ -196,6 +203,9 @@ struct GraspSearch::Impl {
     }
   };
   using ResultsByGenome = std::unordered_map<std::vector<double>, eval::EvaluationResult, GenomeHash>;
+  static std::vector<double> genome_key(const Eigen::Ref<const qd::Vector>& g) {
+    return std::vector<double>(g.data(), g.data() + g.size());
+  }
   /// Results of the genomes of one population. The seed's random-baseline loop evaluates its
   /// members again and again; the simulation is deterministic (a clean state per evaluation), so
   /// a repeat takes its first result instead of a second simulation.
@@ -213,7 +223,6 @@ struct GraspSearch::Impl {
     std::vector<eval::EvaluationRequest> requests;
     std::vector<std::size_t> simulated;  // records whose request is in `requests`
     std::vector<GraspRecord> records(n);
-    const auto key = [](const Eigen::VectorXd& g) { return std::vector<double>(g.data(), g.data() + g.size()); };
     const bool reuse = reusing();
     std::vector<std::pair<std::size_t, std::size_t>> copies;  // (record, earlier record of this batch)
     std::unordered_map<std::vector<double>, std::size_t, GenomeHash> in_batch;
@@ -223,13 +232,13 @@ struct GraspSearch::Impl {
       records[i].genome = genomes.col(Eigen::Index(i));
       eval::EvaluationRequest request{prior->map(records[i].genome, scene, *gripper), records[i].id};
       if (const auto* g = std::get_if<prior::Grasp>(&request.grasp)) records[i].grasp = *g;
-      const auto found = repeats ? repeats->find(key(records[i].genome)) : Repeats::iterator{};
+      const auto found = repeats ? repeats->find(genome_key(records[i].genome)) : Repeats::iterator{};
       if (repeats && found != repeats->end()) {
         records[i].result = found->second;
         continue;
       }
       if (reuse) {
-        auto k = key(records[i].genome);
+        auto k = genome_key(records[i].genome);
         if (const auto it = done.find(k); it != done.end()) {
           records[i].result = it->second;
           ++stats.evaluations_reused;
@@ -248,10 +257,10 @@ struct GraspSearch::Impl {
     for (std::size_t k = 0; k < simulated.size(); ++k) {
       GraspRecord& r = records[simulated[k]];
       r.result = std::move(results[k]);
-      if (repeats) repeats->emplace(key(r.genome), r.result);
+      if (repeats) repeats->emplace(genome_key(r.genome), r.result);
       // Simulated grasps only: an overlap costs a collision query to redo, and keeping every
       // one of them would hold a run's whole re-sampling history in memory.
-      if (reuse && r.result.is_valid) done.emplace(key(r.genome), r.result);
+      if (reuse && r.result.is_valid) done.emplace(genome_key(r.genome), r.result);
     }
     for (const auto& [i, first] : copies) records[i].result = records[first].result;
     stats.evaluations_all += n;
@@ -298,11 +307,12 @@ struct GraspSearch::Impl {
       (void)outcome.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
       if (r.result.success) {
         ++stats.successes;
+        const std::size_t cell = outcome.index_of(r.result.descriptor);
         const Eigen::Vector3d approach = r.result.base_pose.linear() * gripper->description.approach_axis;
-        success_poses.insert(outcome.index_of(r.result.descriptor) * 54 + direction_bin(approach, 3));
-        if (r.result.fitness == int(r.result.shakes.size()) && r.result.fitness > 0) {
+        success_poses.insert(cell * kDirectionBins + direction_bin(approach, kDirectionGrid));
+        if (r.result.robust()) {
           ++stats.robust;
-          robust_cells.insert(outcome.index_of(r.result.descriptor));
+          robust_cells.insert(cell);
         }
       }
       if (r.result.touched || r.result.success) reached.push_back(std::move(r));
@@ -425,7 +435,6 @@ struct GraspSearch::Impl {
     std::unordered_map<std::uint64_t, Origin> origin;  // by evaluation id, this generation
     std::vector<double> cost(arms), reward(arms);
     std::vector<std::size_t> parents;
-    const auto key = [](const Eigen::Ref<const qd::Vector>& g) { return std::vector<double>(g.data(), g.data() + g.size()); };
     // Successes found per cell of the outcome grid, and the cells claimed by a candidate of the
     // batch being drawn (siblings of one parent often map into one cell).
     std::unordered_map<std::size_t, std::size_t> successes_in;
@@ -437,11 +446,12 @@ struct GraspSearch::Impl {
     constexpr std::size_t kNoCell = std::numeric_limits<std::size_t>::max();
     // Whether a candidate would only repeat what is known: simulated before, or mapped into a
     // cell of the outcome grid that is settled (it holds a robust success, or `settled_after`
-    // successes none of which was robust) or claimed in this batch. The descriptor is the base
+    // successes, or is tried out: `dead_after` candidates evaluated there without a success) or
+    // claimed in this batch. The descriptor is the base
     // position (protocol 8.4), known once the prior has mapped the genome. `cell`: where it maps.
     const auto known = [&](const Eigen::Ref<const qd::Vector>& genome, std::size_t& cell) {
       cell = kNoCell;
-      if (reusing() && done.contains(key(genome))) return true;
+      if (reusing() && done.contains(genome_key(genome))) return true;
       if (!opt.skip_known_cells) return false;
       const auto mapped = prior->map(genome, scene, *gripper);
       const auto* g = std::get_if<prior::Grasp>(&mapped);
@@ -520,8 +530,7 @@ struct GraspSearch::Impl {
         const auto elite = outcome.find(cell);
         double bought = 0.0;
         if (r.result.success && !(elite && elite->payload.success) && new_success.insert(cell).second) bought += 1.0;
-        const bool robust = r.result.success && r.result.fitness > 0 && r.result.fitness == int(r.result.shakes.size());
-        if (robust && !robust_cells.contains(cell) && new_robust.insert(cell).second) bought += 1.0;
+        if (r.result.robust() && !robust_cells.contains(cell) && new_robust.insert(cell).second) bought += 1.0;
         reward[o.arm] += bought;
         if (r.result.success) ++successes_in[cell];
         if (o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, bought > 0.0);

@@ -96,6 +96,11 @@ struct EvaluationResult {
   int dr_score = 0;
   int dr_trials = 0;
   int dr_steps = 0;
+  /// A success that survived every shake (fitness 2 of the protocol's two): what robust coverage
+  /// and the robust cells count.
+  [[nodiscard]] bool robust() const noexcept {
+    return success && !shakes.empty() && fitness == static_cast<int>(shakes.size());
+  }
   [[nodiscard]] double eta_sim2real() const noexcept {
     const int shakes_per_trial = static_cast<int>(shakes.size());
     return dr_trials > 0 && shakes_per_trial > 0 ? double(dr_score) / double(shakes_per_trial * dr_trials) : 0.0;

@@ -57,15 +57,16 @@ struct Method {
 /// the new successful and new robust cells each one found per simulation step; parents are
 /// chosen by curiosity (qd::CuriositySelector) among successful cells; a child always differs
 /// from its parent and from every genome simulated before; and a candidate whose cell is already
-/// settled (a robust success, or a few successes) is re-drawn before it is simulated (the descriptor is the commanded
-/// base position, known once the prior has mapped the genome, protocol 8.4).
+/// settled (a success found there, or tried out) or claimed in the same batch is re-drawn before
+/// it is simulated (the descriptor is the commanded base position, known once the prior has
+/// mapped the genome, protocol 8.4).
 struct ExploreOptions {
   std::vector<double> sigmas{0.02, 0.1, 0.3};  // one Gaussian-mutation arm each (may be empty)
   bool iso_line = true;                         // an iso+line arm
   double p_min = 0.05;             // every arm keeps at least this share of a batch
   double adaptation = 0.3;         // weight of the last batch in an arm's quality
-  /// Re-draw candidates whose cell is settled: it holds a robust success, or `settled_after`
-  /// successes none of which was robust.
+  /// Re-draw candidates whose cell is settled (it holds a robust success, or `settled_after`
+  /// successes, or is tried out, below) or claimed by a candidate of the same batch.
   bool skip_known_cells = true;
   std::size_t settled_after = 1;  // measured: 1 covers more than 2 (docs/qd-core.md)
   /// A cell where `dead_after` candidates were evaluated (valid or overlapping) without a success
@@ -152,8 +153,8 @@ struct IterationStats {
   /// CPU time of the process since the run started (all threads, cumulative): the denominator of
   /// "new successful cells per CPU-second" (stats.csv), what a user pays for (issue 14).
   double cpu_seconds = 0.0;
-  /// Algorithm::Explore: candidates re-drawn before evaluation (cumulative: their cell held a
-  /// robust success, or the genome had been simulated), and each arm's share of the last batch.
+  /// Algorithm::Explore: candidates re-drawn before evaluation (cumulative: their cell was settled
+  /// or claimed, or the genome had been simulated), and each arm's share of the last batch.
   std::size_t candidates_redrawn = 0;
   std::vector<std::pair<std::string, double>> arm_shares;
 };
