@@ -2,6 +2,8 @@
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -150,7 +152,27 @@ std::size_t direction_bin(const Eigen::Vector3d& direction, std::size_t k) {
   return (face * k + cell(1)) * k + cell(2);
 }
 
+PositionCell position_cell(const Eigen::Vector3d& position, double cell_size) {
+  QDGRASP_THROW_UNLESS(cell_size > 0.0 && position.allFinite(), "position_cell: needs cell_size > 0 and a finite position");
+  // x * (1 / side), not x / side: with 0.01 m this is x * 100, io::position_key's operation,
+  // bit for bit (1 / 0.01 rounds to exactly 100). std::nearbyint rounds half to even.
+  const double inverse = 1.0 / cell_size;
+  return {std::int64_t(std::nearbyint(position.x() * inverse)), std::int64_t(std::nearbyint(position.y() * inverse)),
+          std::int64_t(std::nearbyint(position.z() * inverse))};
+}
+
 namespace {
+struct PositionCellHash {
+  std::size_t operator()(const PositionCell& c) const noexcept {
+    std::size_t h = 1469598103934665603ull;
+    for (const std::int64_t v : c) h = (h ^ std::uint64_t(v)) * 1099511628211ull;
+    return h;
+  }
+};
+template <typename T>
+using PositionCellMap = std::unordered_map<PositionCell, T, PositionCellHash>;
+using PositionCellSet = std::unordered_set<PositionCell, PositionCellHash>;
+
 // Approach directions counted by IterationStats::success_poses: direction_bin with a 3 x 3 grid
 // per cube face, 54 bins.
 constexpr std::size_t kDirectionGrid = 3;
@@ -435,31 +457,34 @@ struct GraspSearch::Impl {
     std::unordered_map<std::uint64_t, Origin> origin;  // by evaluation id, this generation
     std::vector<double> cost(arms), reward(arms);
     std::vector<std::size_t> parents;
-    // Successes found per cell of the outcome grid, and the cells claimed by a candidate of the
-    // batch being drawn (siblings of one parent often map into one cell).
-    std::unordered_map<std::size_t, std::size_t> successes_in;
-    std::unordered_set<std::size_t> claimed;
+    // The cell rules count coverage cells (position_cell: the rounded positions of cvg, protocol
+    // 11), not the behaviour grid's, which is offset from them: on the Panda / banana, 1,901
+    // successes in 1,899 distinct grid cells covered only 1,428 distinct rounded positions.
+    const auto cell_of = [&](const Eigen::Vector3d& position) { return position_cell(position, config.cell_size); };
+    // Successes found per cell, the cells holding a robust one, and the cells claimed by a
+    // candidate of the batch being drawn (siblings of one parent often map into one cell).
+    PositionCellMap<std::size_t> successes_in;
+    PositionCellSet robust_in, claimed;
     // Candidates evaluated per cell (valid or overlapping): a cell where they keep overlapping
     // the object or failing is never settled by a success, and the other rules would steer the
     // search into it.
-    std::unordered_map<std::size_t, std::size_t> tried_in;
-    constexpr std::size_t kNoCell = std::numeric_limits<std::size_t>::max();
+    PositionCellMap<std::size_t> tried_in;
     // Whether a candidate would only repeat what is known: simulated before, or mapped into a
-    // cell of the outcome grid that is settled (it holds a robust success, or `settled_after`
-    // successes, or is tried out: `dead_after` candidates evaluated there without a success) or
-    // claimed in this batch. The descriptor is the base
-    // position (protocol 8.4), known once the prior has mapped the genome. `cell`: where it maps.
-    const auto known = [&](const Eigen::Ref<const qd::Vector>& genome, std::size_t& cell) {
-      cell = kNoCell;
+    // cell that is settled (it holds a robust success, or `settled_after` successes, or is tried
+    // out: `dead_after` candidates evaluated there without a success) or claimed in this batch.
+    // The descriptor is the base position (protocol 8.4), known once the prior has mapped the
+    // genome. `cell`: where it maps, if it maps.
+    const auto known = [&](const Eigen::Ref<const qd::Vector>& genome, std::optional<PositionCell>& cell) {
+      cell.reset();
       if (reusing() && done.contains(genome_key(genome))) return true;
       if (!opt.skip_known_cells) return false;
       const auto mapped = prior->map(genome, scene, *gripper);
       const auto* g = std::get_if<prior::Grasp>(&mapped);
       if (!g) return false;
-      cell = outcome.index_of(g->base_pose.translation());
-      if (robust_cells.contains(cell) || claimed.contains(cell)) return true;
-      if (const auto t = tried_in.find(cell); t != tried_in.end() && t->second >= opt.dead_after) return true;
-      const auto it = successes_in.find(cell);
+      cell = cell_of(g->base_pose.translation());
+      if (robust_in.contains(*cell) || claimed.contains(*cell)) return true;
+      if (const auto t = tried_in.find(*cell); t != tried_in.end() && t->second >= opt.dead_after) return true;
+      const auto it = successes_in.find(*cell);
       return it != successes_in.end() && it->second >= opt.settled_after;
     };
 
@@ -488,10 +513,10 @@ struct GraspSearch::Impl {
               if (a == iso_arm) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
               else gaussians[a - 1].mutate(first.solution, child, rng);
             }
-            std::size_t cell = kNoCell;
+            std::optional<PositionCell> cell;
             const bool repeat = known(child, cell);
             if (!repeat || t + 1 == opt.tries) {
-              if (cell != kNoCell) claimed.insert(cell);
+              if (cell) claimed.insert(*cell);
               break;
             }
             cost[a] += opt.redraw_cost;
@@ -506,12 +531,11 @@ struct GraspSearch::Impl {
     const auto seen = [&](const GraspRecord& r) {
       const Origin& o = origin.at(r.id);
       cost[o.arm] += opt.evaluation_cost + double(r.result.steps);
-      if (r.result.status != eval::Status::InvalidPose) ++tried_in[outcome.index_of(r.grasp.base_pose.translation())];
+      if (r.result.status != eval::Status::InvalidPose) ++tried_in[cell_of(r.grasp.base_pose.translation())];
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };
 
     bool go_on = true;
-    std::unordered_set<std::size_t> new_success, new_robust;  // cells first found in this batch
     while (go_on) {
       std::fill(cost.begin(), cost.end(), 0.0);
       std::fill(reward.begin(), reward.end(), 0.0);
@@ -521,18 +545,14 @@ struct GraspSearch::Impl {
       claimed.clear();
       auto batch = valid_batch(ask, stats.generation, nullptr, seen);
       const auto t0 = std::chrono::steady_clock::now();
-      // What each child bought, before the outcome grid learns of it (report() below).
-      new_success.clear();
-      new_robust.clear();
+      // What each child bought: the first success of its cell, the first robust success there.
       for (const auto& r : batch) {
         const Origin& o = origin.at(r.id);
-        const std::size_t cell = outcome.index_of(r.result.descriptor);
-        const auto elite = outcome.find(cell);
+        const PositionCell cell = cell_of(r.result.descriptor);
         double bought = 0.0;
-        if (r.result.success && !(elite && elite->payload.success) && new_success.insert(cell).second) bought += 1.0;
-        if (r.result.robust() && !robust_cells.contains(cell) && new_robust.insert(cell).second) bought += 1.0;
+        if (r.result.success && ++successes_in[cell] == 1) bought += 1.0;
+        if (r.result.robust() && robust_in.insert(cell).second) bought += 1.0;
         reward[o.arm] += bought;
-        if (r.result.success) ++successes_in[cell];
         if (o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, bought > 0.0);
         (void)archive.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
       }

@@ -3,7 +3,9 @@
 
 #include "../geometry/test_support.hpp"
 #include "qdgrasp/common/error.hpp"
+#include "qdgrasp/common/rng.hpp"
 #include "qdgrasp/io/coverage.hpp"
+#include "qdgrasp/pipeline/grasp_search.hpp"
 
 using namespace qdgrasp;
 
@@ -15,6 +17,21 @@ TEST_CASE("Positions round as numpy's around(x, 2): half to even", "[io][coverag
   CHECK(io::position_key(0.125, 0.375, -0.125) == io::PositionKey{12, 38, -12});
   CHECK(io::position_key(0.004, 0.006, -0.006) == io::PositionKey{0, 1, -1});
   CHECK(io::position_key(0.07, 0.1, 0.29) == io::PositionKey{7, 10, 29});
+}
+
+TEST_CASE("The explore methods' cells are the coverage measure's: pipeline::position_cell at 1 cm is position_key",
+          "[io][coverage][explore]") {
+  Rng rng(3);
+  for (int i = 0; i < 20000; ++i) {
+    // Half the draws sit on a half-centimetre (the ties numpy rounds to even), half anywhere.
+    Eigen::Vector3d p(rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4));
+    if (i % 2 == 0) p = ((p * 200.0).array().round() / 200.0).matrix();
+    const auto cell = pipeline::position_cell(p, 0.01);
+    REQUIRE(io::position_key(p.x(), p.y(), p.z()) == io::PositionKey{cell[0], cell[1], cell[2]});
+  }
+  CHECK(pipeline::position_cell(Eigen::Vector3d(0.125, 0.375, -0.125), 0.01) == pipeline::PositionCell{12, 38, -12});
+  CHECK(pipeline::position_cell(Eigen::Vector3d(0.05, -0.05, 0.149), 0.1) == pipeline::PositionCell{0, -0, 1});
+  CHECK_THROWS_AS(pipeline::position_cell(Eigen::Vector3d(0.0, 0.0, 0.0), 0.0), InvalidArgument);
 }
 
 TEST_CASE("Reference from runs, coverage of a run: exact counts", "[io][coverage]") {

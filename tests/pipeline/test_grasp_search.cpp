@@ -122,17 +122,14 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
     auto c = f.config(method, 150);
     c.explore.tries = 64;
     pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
-    const auto grid = search.grid();
-    const auto cell = [&](const Eigen::Vector3d& p) {
-      const Eigen::Vector3d u = ((p - grid.lower).array() / (grid.upper - grid.lower).array()) * double(grid.bins);
-      return std::array<long, 3>{long(std::floor(u.x())), long(std::floor(u.y())), long(std::floor(u.z()))};
-    };
+    // The cells of the coverage measure (rounded positions), where the explore rules live.
+    const auto cell = [&](const Eigen::Vector3d& p) { return pipeline::position_cell(p, c.cell_size); };
     // Settled by the end of each generation: the successes the run kept (the dataset; valid
     // grasps beyond a full batch are simulated but not kept, protocol 10.4).
-    std::vector<std::set<std::array<long, 3>>> settled_after_generation;
+    std::vector<std::set<pipeline::PositionCell>> settled_after_generation;
     *last = search.run(
         [&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> kept) {
-          auto settled = settled_after_generation.empty() ? std::set<std::array<long, 3>>{} : settled_after_generation.back();
+          auto settled = settled_after_generation.empty() ? std::set<pipeline::PositionCell>{} : settled_after_generation.back();
           for (const auto& r : kept) {
             if (r.result.success) settled.insert(cell(r.result.descriptor));
           }

@@ -20,6 +20,8 @@
 // thread count.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <span>
@@ -174,6 +176,15 @@ struct BehaviourGrid {
 /// about 30 degrees across). Used for the approach direction (Gripper::approach_axis in the COM
 /// frame) of a grasp.
 [[nodiscard]] std::size_t direction_bin(const Eigen::Vector3d& direction, std::size_t k = 3);
+
+/// The cell of a position as the coverage measure counts it: round(x / cell_size) per axis, half
+/// to even, i.e. cells centred on the multiples of cell_size in the COM frame. With 0.01 m it is
+/// io::position_key, numpy's around(x, 2) (protocol 11). The behaviour grid's cells are laid out
+/// from the corner of the search cube instead (protocol 4.1), so up to eight of them share one
+/// such cell: the explore methods keep their cell rules here, where "new" means what coverage
+/// counts.
+using PositionCell = std::array<std::int64_t, 3>;
+[[nodiscard]] PositionCell position_cell(const Eigen::Vector3d& position, double cell_size);
 
 class GraspSearch {
  public:
