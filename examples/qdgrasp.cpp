@@ -303,7 +303,7 @@ int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
     inputs = io::read_pose_table(o.poses, *scene.hand, *scene.object, frame);
   } else {
     const pipeline::Method method = pipeline::parse_method(o.method);
-    const auto prior = pipeline::make_prior(method.prior);
+    const auto prior = pipeline::make_prior(method.prior, *scene.hand);
     const prior::PriorScene prior_scene(scene.object, o.seed, o.scene.scene_options());
     inputs = io::read_genome_table(o.genomes, prior->genome_size(*scene.hand));
     for (auto& in : inputs) in.grasp = prior->map(in.genome, prior_scene, *scene.hand);

@@ -32,10 +32,11 @@ namespace {
 /// The prior named as pipeline::to_string names it.
 std::unique_ptr<prior::Prior> make_prior(const std::string& name) {
   using pipeline::PriorKind;
-  for (const PriorKind kind : {PriorKind::Contact, PriorKind::Approach, PriorKind::Antipodal, PriorKind::Raw}) {
+  for (const PriorKind kind :
+       {PriorKind::Contact, PriorKind::Approach, PriorKind::Antipodal, PriorKind::Raw, PriorKind::Mixture}) {
     if (name == pipeline::to_string(kind)) return pipeline::make_prior(kind);
   }
-  throw InvalidArgument("--prior: unknown prior '" + name + "' (contact, approach, antipodal, raw)");
+  throw InvalidArgument("--prior: unknown prior '" + name + "' (contact, approach, antipodal, raw, mixture)");
 }
 
 // The seed on this machine class, one process, uniform contact-prior genomes (issue 5).

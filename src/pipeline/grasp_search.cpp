@@ -51,6 +51,7 @@ std::vector<Method> build_methods() {
   out.push_back({"approach_cma_me", PriorKind::Approach, Algorithm::CmaMe});
   // qdgrasp's own (issue 14), after the paper's.
   for (const auto& [name, kind] : priors) out.push_back({std::string(name) + "_explore", kind, Algorithm::Explore});
+  out.push_back({"mixture_explore", PriorKind::Mixture, Algorithm::Explore});
   return out;
 }
 
@@ -76,8 +77,21 @@ std::unique_ptr<prior::Prior> make_prior(PriorKind kind) {
     case PriorKind::Approach: return std::make_unique<prior::ContactPrior>(prior::ContactPrior::approach());
     case PriorKind::Antipodal: return std::make_unique<prior::AntipodalPrior>();
     case PriorKind::Raw: return std::make_unique<prior::RawPrior>();
+    case PriorKind::Mixture:
+      return std::make_unique<prior::MixturePrior>(std::vector<std::shared_ptr<const prior::Prior>>{
+          make_prior(PriorKind::Contact), make_prior(PriorKind::Approach), make_prior(PriorKind::Antipodal)});
   }
   throw InvalidArgument("make_prior: unknown prior kind");
+}
+
+std::unique_ptr<prior::Prior> make_prior(PriorKind kind, const gripper::Gripper& gripper) {
+  if (kind != PriorKind::Mixture) return make_prior(kind);
+  std::vector<std::shared_ptr<const prior::Prior>> components;
+  for (const PriorKind k : {PriorKind::Contact, PriorKind::Approach, PriorKind::Antipodal}) {
+    std::shared_ptr<const prior::Prior> c = make_prior(k);
+    if (c->serves(gripper)) components.push_back(std::move(c));
+  }
+  return std::make_unique<prior::MixturePrior>(std::move(components));
 }
 
 const char* to_string(PriorKind kind) {
@@ -86,15 +100,16 @@ const char* to_string(PriorKind kind) {
     case PriorKind::Approach: return "approach";
     case PriorKind::Antipodal: return "antipodal";
     case PriorKind::Raw: return "raw";
+    case PriorKind::Mixture: return "mixture";
   }
   return "?";
 }
 
-void ExploreOptions::validate() const {
+void ExploreOptions::validate(std::size_t prior_arms) const {
   for (const double v : sigmas) {
     QDGRASP_THROW_UNLESS(std::isfinite(v) && v > 0.0, "explore.sigmas: every sigma must be > 0, got ", v);
   }
-  const std::size_t arms = 1 + sigmas.size() + (iso_line ? 1 : 0);
+  const std::size_t arms = prior_arms + sigmas.size() + (iso_line ? 1 : 0);
   QDGRASP_THROW_UNLESS(p_min >= 0.0 && p_min * double(arms) <= 1.0, "explore.p_min: must be in [0, 1 / ", arms,
                        "] for ", arms, " arms, got ", p_min);
   QDGRASP_THROW_UNLESS(adaptation > 0.0 && adaptation <= 1.0, "explore.adaptation: must be in (0, 1], got ",
@@ -122,7 +137,8 @@ void SearchConfig::validate() const {
   QDGRASP_THROW_UNLESS(std::isfinite(cma_threshold_min), "cma_threshold_min: must be finite");
   QDGRASP_THROW_UNLESS(cell_size > 0.0, "cell_size: must be > 0, got ", cell_size);
   QDGRASP_THROW_UNLESS(max_resample_rounds > 0, "max_resample_rounds: must be > 0");
-  if (method.algorithm == Algorithm::Explore) explore.validate();
+  // A mixture has up to three prior arms (contact, approach, antipodal).
+  if (method.algorithm == Algorithm::Explore) explore.validate(method.prior == PriorKind::Mixture ? 3 : 1);
 }
 
 BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object, double cell_size) {
@@ -200,7 +216,7 @@ struct GraspSearch::Impl {
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
        std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
       : gripper(std::move(g)), object(std::move(o)), evaluator(std::move(e)), config(std::move(c)),
-        prior(make_prior(config.method.prior)), scene(object, config.seed, config.scene),
+        prior(make_prior(config.method.prior, *gripper)), scene(object, config.seed, config.scene),
         grid(behaviour_grid(*gripper, *object, config.cell_size)),
         dim(Eigen::Index(prior->genome_size(*gripper))),
         outcome(make_grasp_archive(Rng::stream(config.seed, "outcome-coin"))) {}
@@ -433,9 +449,13 @@ struct GraspSearch::Impl {
     qd::CuriositySelector<IsSuccess> curiosity(IsSuccess{});
     Rng rng = Rng::stream(config.seed, "explore");
 
-    // The arms: 0 = fresh prior samples, 1..S = Gaussian mutation at sigmas[i - 1] (at least one
-    // gene), S + 1 = iso+line (Vassiliades & Mouret 2018, pyribs' defaults).
-    std::vector<std::string> arm_names{"prior"};
+    // The arms: 0..P-1 = fresh prior samples (P = 1, or one per component of a mixture prior:
+    // its gene 0 drawn in the component's interval), then one Gaussian mutation per sigma (at
+    // least one gene), then iso+line (Vassiliades & Mouret 2018, pyribs' defaults).
+    const auto* mixture = dynamic_cast<const prior::MixturePrior*>(prior.get());
+    const std::size_t prior_arms = mixture ? mixture->component_count() : 1;
+    std::vector<std::string> arm_names;
+    for (std::size_t k = 0; k < prior_arms; ++k) arm_names.push_back(mixture ? "prior:" + mixture->component(k).name() : "prior");
     std::vector<qd::GaussianMutation> gaussians;
     for (const double sigma : opt.sigmas) {
       gaussians.push_back({sigma, config.per_gene_probability, box, /*at_least_one_gene=*/true});
@@ -492,8 +512,11 @@ struct GraspSearch::Impl {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
       // Until a grasp is archived there are no parents: the whole batch is prior samples.
       std::vector<std::size_t> counts(arms, 0);
-      if (archive.empty()) counts[0] = std::size_t(out.cols());
-      else counts = bandit.allocate(std::size_t(out.cols()));
+      if (archive.empty()) {
+        for (std::size_t k = 0; k < prior_arms; ++k) counts[k] = (std::size_t(out.cols()) + prior_arms - 1 - k) / prior_arms;
+      } else {
+        counts = bandit.allocate(std::size_t(out.cols()));
+      }
       Eigen::Index j = 0;
       qd::Vector child(dim);
       for (std::size_t a = 0; a < arms; ++a) {
@@ -503,15 +526,16 @@ struct GraspSearch::Impl {
             // A mutation arm whose draws all land in known cells (a small sigma inside a settled
             // region) takes a prior sample for its last draw.
             parent_cell = kNoParent;
-            if (a == 0 || t + 1 == opt.tries) {
+            if (a < prior_arms || t + 1 == opt.tries) {
               for (Eigen::Index i = 0; i < dim; ++i) child[i] = rng.uniform(-1.0, 1.0);
+              if (mixture && a < prior_arms) child[0] = prior::MixturePrior::selector_gene(a, prior_arms, 0.5 * (child[0] + 1.0));
             } else {
               parents.clear();
               curiosity.select(archive, a == iso_arm ? 2 : 1, rng, parents);
               const auto first = archive.elite(parents[0]);
               parent_cell = first.cell;
               if (a == iso_arm) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
-              else gaussians[a - 1].mutate(first.solution, child, rng);
+              else gaussians[a - prior_arms].mutate(first.solution, child, rng);
             }
             std::optional<PositionCell> cell;
             const bool repeat = known(child, cell);
@@ -540,7 +564,8 @@ struct GraspSearch::Impl {
       std::fill(cost.begin(), cost.end(), 0.0);
       std::fill(reward.begin(), reward.end(), 0.0);
       stats.arm_shares.clear();
-      const std::vector<double> shares = archive.empty() ? std::vector<double>{1.0} : bandit.probabilities();
+      std::vector<double> shares(prior_arms, 1.0 / double(prior_arms));  // the first batch
+      if (!archive.empty()) shares = bandit.probabilities();
       for (std::size_t a = 0; a < shares.size(); ++a) stats.arm_shares.emplace_back(arm_names[a], shares[a]);
       claimed.clear();
       auto batch = valid_batch(ask, stats.generation, nullptr, seen);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "qdgrasp/common/error.hpp"
 #include "qdgrasp/prior/genome.hpp"
 #include "qdgrasp/prior/pose_formulas.hpp"
 #include "qdgrasp/prior/prior.hpp"
@@ -53,6 +54,15 @@ PriorResult Prior::map(const Eigen::Ref<const Eigen::VectorXd>& genome, const Pr
     grasp->synergy = d.synergies.size() > 1 ? decode_synergy(buffer[next], d.synergies.size()) : 0;
   }
   return result;
+}
+
+bool Prior::serves(const gripper::Gripper& gripper) const {
+  try {
+    check_gripper(gripper);
+    return true;
+  } catch (const InvalidArgument&) {
+    return false;
+  }
 }
 
 ContactPrior::ContactPrior(std::string name, double max_nu) : name_(std::move(name)), max_nu_(max_nu) {
@@ -131,6 +141,57 @@ PriorResult RawPrior::do_map(std::span<const double> genes, const PriorScene& sc
                               Eigen::AngleAxisd(project(genes[3], 0.0, kTwoPi), Vector3::UnitX()))
                                  .toRotationMatrix();
   return grasp;
+}
+
+MixturePrior::MixturePrior(std::vector<std::shared_ptr<const Prior>> components) : components_(std::move(components)) {
+  QDGRASP_THROW_UNLESS(!components_.empty(), "MixturePrior: needs at least one component");
+  for (const auto& c : components_) {
+    QDGRASP_THROW_UNLESS(c != nullptr, "MixturePrior: a component is null");
+    genes_ = std::max(genes_, c->method_genes());
+  }
+}
+
+std::string MixturePrior::name() const {
+  std::string out = "mixture(";
+  for (std::size_t k = 0; k < components_.size(); ++k) {
+    if (k > 0) out += ',';
+    out += components_[k]->name();
+  }
+  out += ')';
+  return out;
+}
+
+std::size_t MixturePrior::component_of(double gene0, std::size_t count) {
+  const double u = (std::clamp(gene0, -1.0, 1.0) + 1.0) * 0.5 * double(count);
+  return std::min(count - 1, static_cast<std::size_t>(u));
+}
+
+double MixturePrior::selector_gene(std::size_t k, std::size_t count, double u) {
+  QDGRASP_THROW_UNLESS(k < count && u >= 0.0 && u < 1.0, "MixturePrior::selector_gene: needs k < count and u in [0, 1)");
+  double g = -1.0 + 2.0 * (double(k) + u) / double(count);
+  // Rounding must not carry g across an end of the interval (a few ulps at most).
+  while (component_of(g, count) > k) g = std::nextafter(g, -2.0);
+  while (component_of(g, count) < k) g = std::nextafter(g, 2.0);
+  return g;
+}
+
+void MixturePrior::check_gripper(const gripper::Gripper& gripper) const {
+  for (const auto& c : components_) {
+    QDGRASP_THROW_UNLESS(c->serves(gripper), name(), ": component '", c->name(), "' cannot serve gripper '",
+                         gripper.description.name, "'");
+  }
+}
+
+PriorResult MixturePrior::do_map(std::span<const double> genes, const PriorScene& scene,
+                                 const gripper::Gripper& gripper) const {
+  const Prior& c = *components_[component_of(genes[0], components_.size())];
+  // The component's own genome: its method genes, then neutral closing genes (map() below
+  // decodes the mixture's closing genes into the grasp, as for every prior).
+  Eigen::VectorXd own = Eigen::VectorXd::Zero(Eigen::Index(c.genome_size(gripper)));
+  for (std::size_t i = 0; i < c.method_genes(); ++i) own[Eigen::Index(i)] = genes[1 + i];
+  PriorResult result = c.map(own, scene, gripper);
+  if (auto* grasp = std::get_if<Grasp>(&result)) grasp->initial_joints.clear();
+  return result;
 }
 
 }  // namespace qdgrasp::prior

@@ -49,7 +49,7 @@ struct Fixture {
 }  // namespace
 
 TEST_CASE("Method names of the paper map to a prior and an algorithm", "[pipeline]") {
-  CHECK(pipeline::methods().size() == 19);  // the paper's 16, then the three explore methods
+  CHECK(pipeline::methods().size() == 20);  // the paper's 16, then the four explore methods
   CHECK(pipeline::methods()[15].name == "approach_cma_me");
   CHECK(pipeline::parse_method("antipodal_explore").algorithm == pipeline::Algorithm::Explore);
   CHECK(pipeline::parse_method("antipodal_explore").prior == pipeline::PriorKind::Antipodal);
@@ -180,6 +180,41 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   bad = f.config("contact_explore", 30);
   bad.explore.p_min = 0.5;
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
+  bad = f.config("mixture_explore", 30);
+  bad.explore.p_min = 0.15;  // 7 arms: at most 1 / 7
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
+}
+
+TEST_CASE("mixture_explore: one prior arm per component, and every component's grasps in one dataset",
+          "[pipeline][explore]") {
+  const Fixture f;
+  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  const auto c = f.config("mixture_explore", 120);
+  pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
+  CHECK(search.prior().name() == "mixture(contact,approach,antipodal)");
+  std::vector<pipeline::GraspRecord> all;
+  const auto last = search.run({}, [&](std::span<const pipeline::GraspRecord> b) { all.insert(all.end(), b.begin(), b.end()); });
+  REQUIRE(last.arm_shares.size() == 3 + 3 + 1);
+  CHECK(last.arm_shares[0].first == "prior:contact");
+  CHECK(last.arm_shares[1].first == "prior:approach");
+  CHECK(last.arm_shares[2].first == "prior:antipodal");
+  // The first batch is shared evenly by the components (gene 0), and each gives successes.
+  std::array<std::size_t, 3> first{0, 0, 0}, successes{0, 0, 0};
+  for (const auto& r : all) {
+    const std::size_t k = prior::MixturePrior::component_of(r.genome[0], 3);
+    if (r.generation == 0) ++first[k];
+    if (r.result.success) ++successes[k];
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    INFO("component " << k);
+    CHECK(first[k] >= 10);
+    CHECK(successes[k] > 0);
+  }
+  // A hand the antipodal prior cannot serve gets a mixture of the other two.
+  gripper::Gripper three = *f.hand;
+  three.description.max_opening = 0.0;
+  CHECK(pipeline::make_prior(pipeline::PriorKind::Mixture, three)->name() == "mixture(contact,approach)");
 }
 
 TEST_CASE("Every algorithm runs: random sampling, ME_rand, CMA-MAE, CMA-ME", "[pipeline]") {

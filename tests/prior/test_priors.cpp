@@ -268,3 +268,70 @@ TEST_CASE("The seed's normal rule reproduces the seed's normals at near-ties (Pa
     CHECK((scene.contacts().normal(i) - cases[i].second).norm() < 1e-9);
   }
 }
+
+TEST_CASE("Mixture prior: gene 0 picks the component, which maps the next genes as it would alone", "[prior]") {
+  const gripper::Gripper hand = gripper::load_gripper_preset("builtin:parallel");
+  const PriorScene scene(object("mug"), 7);
+  const auto contact = std::make_shared<const ContactPrior>(ContactPrior::contact());
+  const auto antipodal = std::make_shared<const AntipodalPrior>();
+  const MixturePrior mixture({contact, antipodal});
+  CHECK(mixture.name() == "mixture(contact,antipodal)");
+  REQUIRE(mixture.genome_size(hand) == 1 + 7);  // the builtin parallel hand has no closing genes
+  // Equal intervals of gene 0, ends included; selector_gene stays inside its interval.
+  CHECK(MixturePrior::component_of(-1.0, 2) == 0);
+  CHECK(MixturePrior::component_of(-1e-12, 2) == 0);
+  CHECK(MixturePrior::component_of(0.0, 2) == 1);
+  CHECK(MixturePrior::component_of(1.0, 2) == 1);
+  CHECK(MixturePrior::component_of(7.0, 3) == 2);  // clipped, as map() clips genes
+  for (std::size_t k = 0; k < 3; ++k) {
+    for (const double u : {0.0, 0.5, std::nextafter(1.0, 0.0)}) {
+      REQUIRE(MixturePrior::component_of(MixturePrior::selector_gene(k, 3, u), 3) == k);
+    }
+  }
+  CHECK_THROWS_AS(MixturePrior::selector_gene(3, 3, 0.5), InvalidArgument);
+  Rng rng(9);
+  std::array<int, 2> picked{0, 0};
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::VectorXd g = random_genome(8, rng);
+    const std::size_t k = MixturePrior::component_of(g[0], 2);
+    ++picked[k];
+    const Prior& alone = k == 0 ? static_cast<const Prior&>(*contact) : *antipodal;
+    const PriorResult mixed = mixture.map(g, scene, hand);
+    const PriorResult own = alone.map(g.segment(1, Eigen::Index(alone.genome_size(hand))), scene, hand);
+    REQUIRE(is_valid(mixed) == is_valid(own));
+    if (is_valid(own)) {
+      REQUIRE(std::get<Grasp>(mixed).base_pose.matrix() == std::get<Grasp>(own).base_pose.matrix());
+    }
+  }
+  CHECK(picked[0] > 200);
+  CHECK(picked[1] > 200);
+  // Every component must serve the hand; an empty mixture is an error.
+  gripper::Gripper no_opening = hand;
+  no_opening.description.max_opening = 0.0;
+  CHECK_FALSE(antipodal->serves(no_opening));
+  CHECK(contact->serves(no_opening));
+  CHECK_THROWS_WITH(mixture.map(Eigen::VectorXd::Zero(8), scene, no_opening),
+                    Catch::Contains("component 'antipodal' cannot serve"));
+  CHECK_THROWS_AS(MixturePrior({}), InvalidArgument);
+}
+
+TEST_CASE("Mixture prior: the mixture decodes the closing genes after its longest component's genes", "[prior][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found: test skipped");
+    return;
+  }
+  gripper::GripperLoadOptions options;
+  options.assets_dir = assets->string();
+  options.load_visual = false;
+  const gripper::Gripper allegro = gripper::load_gripper_preset("allegro", options);
+  const PriorScene scene(object("mug"), 8);
+  const MixturePrior mixture({std::make_shared<const ContactPrior>(ContactPrior::contact()),
+                              std::make_shared<const ContactPrior>(ContactPrior::approach())});
+  REQUIRE(mixture.genome_size(allegro) == 1 + 7 + allegro.closing_genes());
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(Eigen::Index(mixture.genome_size(allegro)));
+  g[g.size() - 1] = 0.95;  // the synergy gene: the last synergy
+  const Grasp grasp = std::get<Grasp>(mixture.map(g, scene, allegro));
+  CHECK(grasp.synergy == int(allegro.description.synergies.size()) - 1);
+  CHECK(grasp.initial_joints.empty());
+}

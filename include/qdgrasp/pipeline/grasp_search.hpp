@@ -34,7 +34,9 @@
 
 namespace qdgrasp::pipeline {
 
-enum class PriorKind { Contact, Approach, Antipodal, Raw };
+/// Mixture: contact, approach and antipodal in one genome space (prior::MixturePrior), for
+/// mixture_explore; the antipodal component only for hands it serves.
+enum class PriorKind { Contact, Approach, Antipodal, Raw, Mixture };
 enum class Algorithm { Random, MapElitesUniform, MapElitesScs, CmaMae, CmaMe, Explore };
 
 struct Method {
@@ -46,16 +48,20 @@ struct Method {
 /// The paper's method names (contact_rand, approach_rand, antipodal_rand, me_rand, me_scs,
 /// contact_me_rand, contact_me_scs, approach_me_rand, approach_me_scs, antipodal_me_scs, cma_mae,
 /// contact_cma_mae, approach_cma_mae, cma_me, contact_cma_me, approach_cma_me), then qdgrasp's own
-/// (contact_explore, approach_explore, antipodal_explore: ExploreOptions, docs/qd-core.md).
+/// (contact_explore, approach_explore, antipodal_explore, mixture_explore: ExploreOptions,
+/// docs/qd-core.md).
 [[nodiscard]] const std::vector<Method>& methods();
 /// Throws InvalidArgument listing the known names.
 [[nodiscard]] Method parse_method(const std::string& name);
 [[nodiscard]] std::unique_ptr<prior::Prior> make_prior(PriorKind kind);
+/// The same for one gripper: a mixture keeps the components that serve it (prior::Prior::serves).
+[[nodiscard]] std::unique_ptr<prior::Prior> make_prior(PriorKind kind, const gripper::Gripper& gripper);
 [[nodiscard]] const char* to_string(PriorKind kind);
 
 /// The explore methods (Algorithm::Explore, issue 14; docs/qd-core.md "Explore"): after a first
 /// batch of prior samples, each batch is shared by a bandit (qd::ProbabilityMatching) among
-/// fresh prior samples, Gaussian mutation at each of `sigmas` and iso+line variation, rewarded by
+/// fresh prior samples (one arm per component of a mixture prior), Gaussian mutation at each of
+/// `sigmas` and iso+line variation, rewarded by
 /// the new successful and new robust cells each one found per simulation step; parents are
 /// chosen by curiosity (qd::CuriositySelector) among successful cells; a child always differs
 /// from its parent and from every genome simulated before; and a candidate whose cell is already
@@ -80,7 +86,8 @@ struct ExploreOptions {
   /// counted in steps, not seconds, so the bandit, and the run, do not depend on timing.
   double evaluation_cost = 5.0;
   double redraw_cost = 0.1;
-  void validate() const;
+  /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
+  void validate(std::size_t prior_arms = 1) const;
 };
 
 /// Every parameter of a run, with the paper's defaults.

@@ -174,6 +174,12 @@ class Prior {
   [[nodiscard]] PriorResult map(const Eigen::Ref<const Eigen::VectorXd>& genome, const PriorScene& scene,
                                 const gripper::Gripper& gripper) const;
 
+  /// The genes the prior itself reads (the genome's first ones; the closing genes follow).
+  [[nodiscard]] std::size_t method_genes() const { return method_gene_count(); }
+  /// Whether map() can serve this gripper (false where it would throw, e.g. the antipodal prior
+  /// and a hand without max_opening).
+  [[nodiscard]] bool serves(const gripper::Gripper& gripper) const;
+
  protected:
   [[nodiscard]] virtual std::size_t method_gene_count() const = 0;
   /// Throws when the gripper lacks what the prior needs (default: nothing needed).
@@ -239,6 +245,37 @@ class RawPrior : public Prior {
   [[nodiscard]] std::size_t method_gene_count() const override { return 6; }
   [[nodiscard]] PriorResult do_map(std::span<const double> genes, const PriorScene& scene,
                                    const gripper::Gripper& gripper) const override;
+};
+
+/// Several priors in one genome space (qdgrasp's mixture_explore, docs/qd-core.md "Explore"):
+/// gene 0 picks the component (K equal intervals of [-1, 1]), the next genes are that
+/// component's method genes (one with fewer genes ignores the rest), then the gripper's closing
+/// genes as for every prior. One genome space lets one archive, one set of variation operators
+/// and one dataset hold the grasps of every component; a mutation of gene 0 moves a grasp to
+/// another component's mapping.
+class MixturePrior : public Prior {
+ public:
+  /// Throws when empty. Every component must serve the grippers the mixture is used with.
+  explicit MixturePrior(std::vector<std::shared_ptr<const Prior>> components);
+
+  /// "mixture(contact,approach,antipodal)".
+  [[nodiscard]] std::string name() const override;
+  [[nodiscard]] std::size_t component_count() const noexcept { return components_.size(); }
+  [[nodiscard]] const Prior& component(std::size_t k) const { return *components_.at(k); }
+  /// The component gene 0 selects: floor((g + 1) / 2 * K), the top end in the last one.
+  [[nodiscard]] static std::size_t component_of(double gene0, std::size_t count);
+  /// A gene 0 in component k's interval, at fraction u in [0, 1) of it.
+  [[nodiscard]] static double selector_gene(std::size_t k, std::size_t count, double u);
+
+ protected:
+  [[nodiscard]] std::size_t method_gene_count() const override { return 1 + genes_; }
+  void check_gripper(const gripper::Gripper& gripper) const override;
+  [[nodiscard]] PriorResult do_map(std::span<const double> genes, const PriorScene& scene,
+                                   const gripper::Gripper& gripper) const override;
+
+ private:
+  std::vector<std::shared_ptr<const Prior>> components_;
+  std::size_t genes_ = 0;  // the most method genes of a component
 };
 
 }  // namespace qdgrasp::prior

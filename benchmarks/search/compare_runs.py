@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""Compare qdgrasp runs on a reference set S_G at given budgets (issue 14's yardsticks).
+
+For every run folder (written by `qdgrasp run ... --out DIR`) and budget B (valid evaluations),
+from the run's grasps.csv (every valid evaluation, in order) and stats.csv:
+
+  cvg      |P ∩ S_G| / |S_G|: P = rounded (numpy around(x, 2)) successful base positions among
+           the first B valid evaluations, COM frame (the seed's measure, set semantics);
+  robust   the same over positions with a robust success and the fitness-2 part of S_G;
+  near r   the share of S_G positions with a successful base position within r (Euclidean):
+           a yardstick without cells, so that a method cannot gain by the cells it counts
+           (explore keys its rules on cvg's own cells; see docs/results.md);
+  wall, cpu  seconds when the run's generation reached B (stats.csv).
+
+With --target RUN, also the wall and CPU seconds at which every other run first reached the
+target run's coverage at its last budget ("time to the target's coverage").
+
+  python3 benchmarks/search/compare_runs.py --reference ../shared/reference_sets/panda_2f/banana.csv \\
+      --budgets 2000,5000 --target runs/antipodal_rand runs/antipodal_rand runs/antipodal_explore
+
+Only the standard library: positions are bucketed by r for the within-r search.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+
+def rounded(x):
+    # numpy's around(x, 2): half to even on x * 100 (Python's round is half to even too).
+    return round(float(x) * 100.0)
+
+
+def read_reference(path):
+    keys, robust, points = set(), set(), []
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            k = (rounded(row["x"]), rounded(row["y"]), rounded(row["z"]))
+            keys.add(k)
+            if float(row["fitness"]) >= 2:
+                robust.add(k)
+            points.append((float(row["x"]), float(row["y"]), float(row["z"])))
+    return keys, robust, points
+
+
+def read_successes(run_dir):
+    """[(valid evaluation index, position, robust)] of the successes, in evaluation order."""
+    path = os.path.join(run_dir, "grasps.csv")
+    out = []
+    with open(path) as f:
+        for i, row in enumerate(csv.DictReader(f)):
+            if row["status"] in ("overlap", "invalid_pose"):
+                continue
+            if row["success"] == "1":
+                p = (float(row["com_x"]), float(row["com_y"]), float(row["com_z"]))
+                out.append((i + 1, p, int(float(row["fitness"])) >= 2))
+    return out
+
+
+def read_stats(run_dir):
+    with open(os.path.join(run_dir, "stats.csv")) as f:
+        return [(int(r["evaluations"]), float(r["wall_seconds"]), float(r["cpu_seconds"]), float(r["coverage"]))
+                for r in csv.DictReader(f)]
+
+
+def near_share(reference_points, successes, r):
+    buckets = {}
+    for p in successes:
+        buckets.setdefault(tuple(int(math.floor(c / r)) for c in p), []).append(p)
+    hit = 0
+    for q in reference_points:
+        b = [int(math.floor(c / r)) for c in q]
+        found = False
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dz in (-1, 0, 1):
+                    for p in buckets.get((b[0] + dx, b[1] + dy, b[2] + dz), ()):
+                        if (p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2 <= r * r:
+                            found = True
+                            break
+                    if found:
+                        break
+                if found:
+                    break
+        hit += found
+    return hit / max(len(reference_points), 1)
+
+
+def at_budget(stats, budget):
+    """The first generation whose valid evaluations reach `budget` (None if the run stopped before)."""
+    for row in stats:
+        if row[0] >= budget:
+            return row
+    return None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+", help="run folders")
+    ap.add_argument("--reference", required=True, help="S_G CSV (x,y,z,fitness; COM frame)")
+    ap.add_argument("--budgets", default="2000,5000,20000", help="valid evaluations, comma-separated")
+    ap.add_argument("--radii", default="0.0075,0.01", help="m, comma-separated, for the 'near r' columns")
+    ap.add_argument("--target", help="a run folder: time for the others to reach its coverage at its last budget")
+    args = ap.parse_args()
+    args.budgets = [int(b) for b in args.budgets.split(",")]
+    args.radii = [float(r) for r in args.radii.split(",")]
+
+    keys, robust_keys, points = read_reference(args.reference)
+    print("S_G: %s, %d positions (%d robust)" % (args.reference, len(keys), len(robust_keys)))
+    print("| run | budget | cvg | robust cvg | %s | successes | wall s | cpu s |"
+          % " | ".join("near %.1f mm" % (1000 * r) for r in args.radii))
+    print("|---|---|---|---|%s---|---|---|" % ("---|" * len(args.radii)))
+    for run in args.runs:
+        successes, stats = read_successes(run), read_stats(run)
+        for budget in args.budgets:
+            row = at_budget(stats, budget)
+            if row is None:
+                continue
+            upto = [s for s in successes if s[0] <= budget]
+            found = {(rounded(p[0]), rounded(p[1]), rounded(p[2])) for _, p, _ in upto}
+            found_robust = {(rounded(p[0]), rounded(p[1]), rounded(p[2])) for _, p, rb in upto if rb}
+            near = [near_share(points, [p for _, p, _ in upto], r) for r in args.radii]
+            print("| %s | %d | %.3f | %.3f | %s | %d | %.0f | %.0f |"
+                  % (os.path.basename(os.path.normpath(run)), budget, len(found & keys) / len(keys),
+                     len(found_robust & robust_keys) / max(len(robust_keys), 1),
+                     " | ".join("%.3f" % v for v in near), len(upto), row[1], row[2]))
+    if args.target:
+        stats = read_stats(args.target)
+        last = max(b for b in args.budgets if at_budget(stats, b) is not None)
+        goal = at_budget(stats, last)
+        print("\nTime to %s's coverage at %d valid evaluations (cvg %.3f, stats.csv: %.0f s wall, %.0f s CPU):"
+              % (os.path.basename(os.path.normpath(args.target)), last, goal[3], goal[1], goal[2]))
+        for run in args.runs:
+            hit = next((r for r in read_stats(run) if r[3] >= goal[3]), None)
+            name = os.path.basename(os.path.normpath(run))
+            if hit is None:
+                print("- %s: not reached" % name)
+            else:
+                print("- %s: at %d valid evaluations, %.0f s wall (%.2fx sooner), %.0f s CPU (%.2fx sooner)"
+                      % (name, hit[0], hit[1], goal[1] / hit[1], hit[2], goal[2] / hit[2]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
