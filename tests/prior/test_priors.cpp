@@ -2,6 +2,7 @@
 
 #include <array>
 #include <numbers>
+#include <optional>
 
 #include "../geometry/test_support.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
@@ -18,6 +19,15 @@ Eigen::VectorXd random_genome(std::size_t n, Rng& rng) {
   Eigen::VectorXd g(static_cast<Eigen::Index>(n));
   for (Eigen::Index i = 0; i < g.size(); ++i) g[i] = rng.uniform(-1.0, 1.0);
   return g;
+}
+/// Loading the preset hands from ../shared/assets, without their visual meshes; none when absent.
+std::optional<gripper::GripperLoadOptions> asset_options() {
+  const auto assets = test::shared_assets();
+  if (!assets) return std::nullopt;
+  gripper::GripperLoadOptions options;
+  options.assets_dir = assets->string();
+  options.load_visual = false;
+  return options;
 }
 }  // namespace
 
@@ -219,24 +229,21 @@ TEST_CASE("Priors reject bad genomes and grippers they cannot serve", "[prior]")
 }
 
 TEST_CASE("Genome sizes of the preset hands (protocol 5)", "[prior][assets]") {
-  const auto assets = test::shared_assets();
-  if (!assets) {
+  const auto options = asset_options();
+  if (!options) {
     WARN("shared assets not found: test skipped");
     return;
   }
-  gripper::GripperLoadOptions options;
-  options.assets_dir = assets->string();
-  options.load_visual = false;
   const ContactPrior approach = ContactPrior::approach();
   const RawPrior raw;
   const std::pair<const char*, std::size_t> hands[] = {{"panda_2f", 7}, {"robotiq_2f", 7}, {"bh280", 9}, {"allegro", 8}, {"shadow", 8}};
   for (const auto& [name, size] : hands) {
     INFO(name);
-    const gripper::Gripper g = gripper::load_gripper_preset(name, options);
+    const gripper::Gripper g = gripper::load_gripper_preset(name, *options);
     CHECK(approach.genome_size(g) == size);
     CHECK(raw.genome_size(g) == size - 1);
   }
-  CHECK(AntipodalPrior().genome_size(gripper::load_gripper_preset("panda_2f", options)) == 4);
+  CHECK(AntipodalPrior().genome_size(gripper::load_gripper_preset("panda_2f", *options)) == 4);
 }
 
 TEST_CASE("The seed's normal rule reproduces the seed's normals at near-ties (Panda / bowl)", "[prior][assets]") {
@@ -316,15 +323,12 @@ TEST_CASE("Mixture prior: gene 0 picks the component, which maps the next genes 
 }
 
 TEST_CASE("Mixture prior: the mixture decodes the closing genes after its longest component's genes", "[prior][assets]") {
-  const auto assets = test::shared_assets();
-  if (!assets) {
+  const auto options = asset_options();
+  if (!options) {
     WARN("shared assets not found: test skipped");
     return;
   }
-  gripper::GripperLoadOptions options;
-  options.assets_dir = assets->string();
-  options.load_visual = false;
-  const gripper::Gripper allegro = gripper::load_gripper_preset("allegro", options);
+  const gripper::Gripper allegro = gripper::load_gripper_preset("allegro", *options);
   const PriorScene scene(object("mug"), 8);
   const MixturePrior mixture({std::make_shared<const ContactPrior>(ContactPrior::contact()),
                               std::make_shared<const ContactPrior>(ContactPrior::approach())});
