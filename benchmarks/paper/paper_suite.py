@@ -37,7 +37,7 @@ import time
 METHODS = ["contact_rand", "approach_rand", "antipodal_rand", "me_rand", "me_scs", "contact_me_scs",
            "approach_me_scs", "antipodal_me_scs", "contact_cma_mae", "approach_cma_mae", "cma_mae",
            # qdgrasp's own (issue 14, docs/qd-core.md "Explore")
-           "contact_explore", "approach_explore", "antipodal_explore"]
+           "contact_explore", "approach_explore", "antipodal_explore", "mixture_explore"]
 RANDOM_SCHEMES = ["contact_rand", "approach_rand", "antipodal_rand"]
 SEED_LOOP = "_seedloop"  # label suffix of a random scheme run with the seed's loop (protocol 14.10)
 TWO_FINGER = {"panda_2f", "robotiq_2f", "builtin:parallel"}  # antipodal needs a parallel gripper

@@ -2,10 +2,12 @@
 """Compare qdgrasp runs on a reference set S_G at given budgets (issue 14's yardsticks).
 
 For every run folder (written by `qdgrasp run ... --out DIR`) and budget B (valid evaluations),
-from the run's grasps.csv (every valid evaluation, in order) and stats.csv:
+from the run's grasps.csv (its dataset: every grasp that reached the object) and stats.csv, at
+the end of the first generation whose valid evaluations reach B:
 
-  cvg      |P ∩ S_G| / |S_G|: P = rounded (numpy around(x, 2)) successful base positions among
-           the first B valid evaluations, COM frame (the seed's measure, set semantics);
+  cvg      |P ∩ S_G| / |S_G|: P = rounded (numpy around(x, 2)) successful base positions found
+           by then, COM frame (the seed's measure, set semantics; stats.csv's `coverage` with
+           `--reference-frame com`);
   robust   the same over positions with a robust success and the fitness-2 part of S_G;
   near r   the share of S_G positions with a successful base position within r (Euclidean):
            a yardstick without cells, so that a method cannot gain by the cells it counts
@@ -45,23 +47,21 @@ def read_reference(path):
 
 
 def read_successes(run_dir):
-    """[(valid evaluation index, position, robust)] of the successes, in evaluation order."""
-    path = os.path.join(run_dir, "grasps.csv")
+    """[(generation, position, robust)] of the successes, in evaluation order."""
     out = []
-    with open(path) as f:
-        for i, row in enumerate(csv.DictReader(f)):
-            if row["status"] in ("overlap", "invalid_pose"):
-                continue
+    with open(os.path.join(run_dir, "grasps.csv")) as f:
+        for row in csv.DictReader(f):
             if row["success"] == "1":
                 p = (float(row["com_x"]), float(row["com_y"]), float(row["com_z"]))
-                out.append((i + 1, p, int(float(row["fitness"])) >= 2))
+                out.append((int(row["generation"]), p, int(float(row["fitness"])) >= 2))
     return out
 
 
 def read_stats(run_dir):
+    """[(valid evaluations, wall s, cpu s, coverage, generation)] per generation."""
     with open(os.path.join(run_dir, "stats.csv")) as f:
-        return [(int(r["evaluations"]), float(r["wall_seconds"]), float(r["cpu_seconds"]), float(r["coverage"]))
-                for r in csv.DictReader(f)]
+        return [(int(r["evaluations"]), float(r["wall_seconds"]), float(r["cpu_seconds"]), float(r["coverage"]),
+                 int(r["generation"])) for r in csv.DictReader(f)]
 
 
 def near_share(reference_points, successes, r):
@@ -108,7 +108,7 @@ def main():
 
     keys, robust_keys, points = read_reference(args.reference)
     print("S_G: %s, %d positions (%d robust)" % (args.reference, len(keys), len(robust_keys)))
-    print("| run | budget | cvg | robust cvg | %s | successes | wall s | cpu s |"
+    print("| run | budget (valid evaluations at the generation's end) | cvg | robust cvg | %s | successes | wall s | cpu s |"
           % " | ".join("near %.1f mm" % (1000 * r) for r in args.radii))
     print("|---|---|---|---|%s---|---|---|" % ("---|" * len(args.radii)))
     for run in args.runs:
@@ -117,12 +117,12 @@ def main():
             row = at_budget(stats, budget)
             if row is None:
                 continue
-            upto = [s for s in successes if s[0] <= budget]
+            upto = [s for s in successes if s[0] <= row[4]]
             found = {(rounded(p[0]), rounded(p[1]), rounded(p[2])) for _, p, _ in upto}
             found_robust = {(rounded(p[0]), rounded(p[1]), rounded(p[2])) for _, p, rb in upto if rb}
             near = [near_share(points, [p for _, p, _ in upto], r) for r in args.radii]
-            print("| %s | %d | %.3f | %.3f | %s | %d | %.0f | %.0f |"
-                  % (os.path.basename(os.path.normpath(run)), budget, len(found & keys) / len(keys),
+            print("| %s | %d (%d) | %.3f | %.3f | %s | %d | %.0f | %.0f |"
+                  % (os.path.basename(os.path.normpath(run)), budget, row[0], len(found & keys) / len(keys),
                      len(found_robust & robust_keys) / max(len(robust_keys), 1),
                      " | ".join("%.3f" % v for v in near), len(upto), row[1], row[2]))
     if args.target:
