@@ -3,9 +3,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <optional>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -455,7 +455,9 @@ struct GraspSearch::Impl {
     const auto* mixture = dynamic_cast<const prior::MixturePrior*>(prior.get());
     const std::size_t prior_arms = mixture ? mixture->component_count() : 1;
     std::vector<std::string> arm_names;
-    for (std::size_t k = 0; k < prior_arms; ++k) arm_names.push_back(mixture ? "prior:" + mixture->component(k).name() : "prior");
+    for (std::size_t k = 0; k < prior_arms; ++k) {
+      arm_names.push_back(mixture ? "prior:" + mixture->component(k).name() : "prior");
+    }
     std::vector<qd::GaussianMutation> gaussians;
     for (const double sigma : opt.sigmas) {
       gaussians.push_back({sigma, config.per_gene_probability, box, /*at_least_one_gene=*/true});
@@ -512,8 +514,9 @@ struct GraspSearch::Impl {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
       // Until a grasp is archived there are no parents: the whole batch is prior samples.
       std::vector<std::size_t> counts(arms, 0);
-      if (archive.empty()) {
-        for (std::size_t k = 0; k < prior_arms; ++k) counts[k] = (std::size_t(out.cols()) + prior_arms - 1 - k) / prior_arms;
+      if (archive.empty()) {  // shared evenly by the prior arms
+        const auto n = std::size_t(out.cols());
+        for (std::size_t k = 0; k < prior_arms; ++k) counts[k] = (n + prior_arms - 1 - k) / prior_arms;
       } else {
         counts = bandit.allocate(std::size_t(out.cols()));
       }
@@ -528,7 +531,9 @@ struct GraspSearch::Impl {
             parent_cell = kNoParent;
             if (a < prior_arms || t + 1 == opt.tries) {
               for (Eigen::Index i = 0; i < dim; ++i) child[i] = rng.uniform(-1.0, 1.0);
-              if (mixture && a < prior_arms) child[0] = prior::MixturePrior::selector_gene(a, prior_arms, 0.5 * (child[0] + 1.0));
+              if (mixture && a < prior_arms) {  // gene 0 in the arm's component
+                child[0] = prior::MixturePrior::selector_gene(a, prior_arms, 0.5 * (child[0] + 1.0));
+              }
             } else {
               parents.clear();
               curiosity.select(archive, a == iso_arm ? 2 : 1, rng, parents);

@@ -167,7 +167,8 @@ std::size_t MixturePrior::component_of(double gene0, std::size_t count) {
 }
 
 double MixturePrior::selector_gene(std::size_t k, std::size_t count, double u) {
-  QDGRASP_THROW_UNLESS(k < count && u >= 0.0 && u < 1.0, "MixturePrior::selector_gene: needs k < count and u in [0, 1)");
+  QDGRASP_THROW_UNLESS(k < count && u >= 0.0 && u < 1.0,
+                       "MixturePrior::selector_gene: needs k < count and u in [0, 1), got k = ", k, ", u = ", u);
   double g = -1.0 + 2.0 * (double(k) + u) / double(count);
   // Rounding must not carry g across an end of the interval (a few ulps at most).
   while (component_of(g, count) > k) g = std::nextafter(g, -2.0);
