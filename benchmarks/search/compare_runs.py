@@ -24,21 +24,21 @@ Only the standard library: positions are bucketed by r for the within-r search.
 """
 import argparse
 import csv
+import itertools
 import math
 import os
 import sys
 
-
-def rounded(x):
-    # numpy's around(x, 2): half to even on x * 100 (Python's round is half to even too).
-    return round(float(x) * 100.0)
+# One rounding rule for every benchmark script: the paper suite's (protocol 11).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "paper"))
+from paper_suite import COM_AXES, position_key  # noqa: E402
 
 
 def read_reference(path):
     keys, robust, points = set(), set(), []
     with open(path) as f:
         for row in csv.DictReader(f):
-            k = (rounded(row["x"]), rounded(row["y"]), rounded(row["z"]))
+            k = position_key(row)
             keys.add(k)
             if float(row["fitness"]) >= 2:
                 robust.add(k)
@@ -47,13 +47,13 @@ def read_reference(path):
 
 
 def read_successes(run_dir):
-    """[(generation, position, robust)] of the successes, in evaluation order."""
+    """[(generation, position, rounded position, robust)] of the successes, in evaluation order."""
     out = []
     with open(os.path.join(run_dir, "grasps.csv")) as f:
         for row in csv.DictReader(f):
             if row["success"] == "1":
-                p = (float(row["com_x"]), float(row["com_y"]), float(row["com_z"]))
-                out.append((int(row["generation"]), p, int(float(row["fitness"])) >= 2))
+                p = tuple(float(row[a]) for a in COM_AXES)
+                out.append((int(row["generation"]), p, position_key(row, COM_AXES), int(float(row["fitness"])) >= 2))
     return out
 
 
@@ -64,27 +64,25 @@ def read_stats(run_dir):
                  int(r["generation"])) for r in csv.DictReader(f)]
 
 
+NEIGHBOURS = list(itertools.product((-1, 0, 1), repeat=3))
+
+
 def near_share(reference_points, successes, r):
+    """The share of reference points with a success within r: successes bucketed by r, so each
+    point looks at its bucket and the 26 around it."""
+    def bucket(p):
+        return tuple(int(math.floor(c / r)) for c in p)
+
     buckets = {}
     for p in successes:
-        buckets.setdefault(tuple(int(math.floor(c / r)) for c in p), []).append(p)
-    hit = 0
-    for q in reference_points:
-        b = [int(math.floor(c / r)) for c in q]
-        found = False
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                for dz in (-1, 0, 1):
-                    for p in buckets.get((b[0] + dx, b[1] + dy, b[2] + dz), ()):
-                        if (p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2 <= r * r:
-                            found = True
-                            break
-                    if found:
-                        break
-                if found:
-                    break
-        hit += found
-    return hit / max(len(reference_points), 1)
+        buckets.setdefault(bucket(p), []).append(p)
+
+    def near(q):
+        b = bucket(q)
+        candidates = (p for d in NEIGHBOURS for p in buckets.get(tuple(x + y for x, y in zip(b, d)), ()))
+        return any(math.dist(p, q) <= r for p in candidates)
+
+    return sum(near(q) for q in reference_points) / max(len(reference_points), 1)
 
 
 def at_budget(stats, budget):
@@ -118,9 +116,9 @@ def main():
             if row is None:
                 continue
             upto = [s for s in successes if s[0] <= row[4]]
-            found = {(rounded(p[0]), rounded(p[1]), rounded(p[2])) for _, p, _ in upto}
-            found_robust = {(rounded(p[0]), rounded(p[1]), rounded(p[2])) for _, p, rb in upto if rb}
-            near = [near_share(points, [p for _, p, _ in upto], r) for r in args.radii]
+            found = {k for _, _, k, _ in upto}
+            found_robust = {k for _, _, k, robust in upto if robust}
+            near = [near_share(points, [p for _, p, _, _ in upto], r) for r in args.radii]
             print("| %s | %d (%d) | %.3f | %.3f | %s | %d | %.0f | %.0f |"
                   % (os.path.basename(os.path.normpath(run)), budget, row[0], len(found & keys) / len(keys),
                      len(found_robust & robust_keys) / max(len(robust_keys), 1),

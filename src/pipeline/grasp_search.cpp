@@ -137,8 +137,8 @@ void SearchConfig::validate() const {
   QDGRASP_THROW_UNLESS(std::isfinite(cma_threshold_min), "cma_threshold_min: must be finite");
   QDGRASP_THROW_UNLESS(cell_size > 0.0, "cell_size: must be > 0, got ", cell_size);
   QDGRASP_THROW_UNLESS(max_resample_rounds > 0, "max_resample_rounds: must be > 0");
-  // A mixture has up to three prior arms (contact, approach, antipodal).
-  if (method.algorithm == Algorithm::Explore) explore.validate(method.prior == PriorKind::Mixture ? 3 : 1);
+  // With one prior arm here; the GraspSearch knows its prior's, and checks again.
+  if (method.algorithm == Algorithm::Explore) explore.validate();
 }
 
 BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object, double cell_size) {
@@ -178,16 +178,29 @@ PositionCell position_cell(const Eigen::Vector3d& position, double cell_size) {
 }
 
 namespace {
-struct PositionCellHash {
-  std::size_t operator()(const PositionCell& c) const noexcept {
+/// FNV-1a over the exact bits of a sequence of 64-bit words: genomes (doubles) and position cells.
+struct WordsHash {
+  template <typename Words>
+  std::size_t operator()(const Words& words) const noexcept {
     std::size_t h = 1469598103934665603ull;
-    for (const std::int64_t v : c) h = (h ^ std::uint64_t(v)) * 1099511628211ull;
+    for (const auto v : words) {
+      static_assert(sizeof v == sizeof(std::uint64_t));
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &v, sizeof bits);
+      h = (h ^ bits) * 1099511628211ull;
+    }
     return h;
   }
 };
 template <typename T>
-using PositionCellMap = std::unordered_map<PositionCell, T, PositionCellHash>;
-using PositionCellSet = std::unordered_set<PositionCell, PositionCellHash>;
+using PositionCellMap = std::unordered_map<PositionCell, T, WordsHash>;
+using PositionCellSet = std::unordered_set<PositionCell, WordsHash>;
+
+/// The explore methods' prior-sample arms: one per component of a mixture prior, else one.
+std::size_t prior_arm_count(const prior::Prior& prior) {
+  const auto* mixture = dynamic_cast<const prior::MixturePrior*>(&prior);
+  return mixture ? mixture->component_count() : 1;
+}
 
 // Approach directions counted by IterationStats::success_poses: direction_bin with a 3 x 3 grid
 // per cube face, 54 bins.
@@ -229,18 +242,7 @@ struct GraspSearch::Impl {
   }
 
   /// Results keyed by the genome's exact bits.
-  struct GenomeHash {
-    std::size_t operator()(const std::vector<double>& g) const noexcept {
-      std::size_t h = 1469598103934665603ull;
-      for (const double v : g) {
-        std::uint64_t bits = 0;
-        std::memcpy(&bits, &v, sizeof bits);
-        h = (h ^ bits) * 1099511628211ull;
-      }
-      return h;
-    }
-  };
-  using ResultsByGenome = std::unordered_map<std::vector<double>, eval::EvaluationResult, GenomeHash>;
+  using ResultsByGenome = std::unordered_map<std::vector<double>, eval::EvaluationResult, WordsHash>;
   static std::vector<double> genome_key(const Eigen::Ref<const qd::Vector>& g) {
     return std::vector<double>(g.data(), g.data() + g.size());
   }
@@ -263,7 +265,7 @@ struct GraspSearch::Impl {
     std::vector<GraspRecord> records(n);
     const bool reuse = reusing();
     std::vector<std::pair<std::size_t, std::size_t>> copies;  // (record, earlier record of this batch)
-    std::unordered_map<std::vector<double>, std::size_t, GenomeHash> in_batch;
+    std::unordered_map<std::vector<double>, std::size_t, WordsHash> in_batch;
     for (std::size_t i = 0; i < n; ++i) {
       records[i].id = next_id++;
       records[i].generation = generation;
@@ -453,7 +455,7 @@ struct GraspSearch::Impl {
     // its gene 0 drawn in the component's interval), then one Gaussian mutation per sigma (at
     // least one gene), then iso+line (Vassiliades & Mouret 2018, pyribs' defaults).
     const auto* mixture = dynamic_cast<const prior::MixturePrior*>(prior.get());
-    const std::size_t prior_arms = mixture ? mixture->component_count() : 1;
+    const std::size_t prior_arms = prior_arm_count(*prior);
     std::vector<std::string> arm_names;
     for (std::size_t k = 0; k < prior_arms; ++k) {
       arm_names.push_back(mixture ? "prior:" + mixture->component(k).name() : "prior");
@@ -647,6 +649,8 @@ GraspSearch::GraspSearch(std::shared_ptr<const gripper::Gripper> gripper,
   QDGRASP_THROW_UNLESS(gripper && object && evaluator, "GraspSearch: gripper, object and evaluator are required");
   config.validate();
   impl_ = std::make_unique<Impl>(std::move(gripper), std::move(object), std::move(evaluator), std::move(config));
+  const SearchConfig& c = impl_->config;
+  if (c.method.algorithm == Algorithm::Explore) c.explore.validate(prior_arm_count(*impl_->prior));
 }
 
 GraspSearch::~GraspSearch() = default;
