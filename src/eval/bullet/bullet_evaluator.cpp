@@ -26,6 +26,7 @@
 #include "qdgrasp/common/rng.hpp"
 #include "qdgrasp/eval/collision_check.hpp"
 #include "free_closing.hpp"
+#include "../protocol.hpp"
 
 namespace qdgrasp::eval {
 
@@ -33,6 +34,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using gripper::JointType;
+using detail::Contacts;
+using detail::Trial;
+using detail::displacement;
 
 // pybullet's gUrdfDefaultCollisionMargin: every URDF shape and link compound gets it.
 constexpr double kUrdfMargin = 0.001;
@@ -53,18 +57,6 @@ Isometry3 eigen(const btTransform& t) {
   out.linear() = eigen(t.getRotation()).normalized().toRotationMatrix();
   out.translation() = eigen(t.getOrigin());
   return out;
-}
-
-Displacement displacement(const Isometry3& from, const Isometry3& to) {
-  const Isometry3 delta = from.inverse() * to;
-  return {delta.translation().norm(), Eigen::AngleAxisd(delta.rotation()).angle()};
-}
-
-// pybullet's getQuaternionFromEuler: R = Rz(yaw) Ry(pitch) Rx(roll).
-Eigen::Matrix3d euler_rotation(const Vector3& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Vector3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vector3::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Vector3::UnitX()))
-      .toRotationMatrix();
 }
 
 /// One convex collision element of a link, in the link frame.
@@ -203,9 +195,7 @@ struct BulletEvaluator::Scene {
   std::vector<ShapeData> object_parts;  // one hull each, in the COM frame
   bool mount_from_urdf = false;
   std::vector<int> actuated_link;  // Bullet link of each actuated joint of the description
-  /// Per synergy, the target of every actuated joint during closing: `closed` for the synergy's
-  /// joints, the open value for the others (protocol 8.1 step 6).
-  std::vector<std::vector<double>> closing_targets;
+  std::vector<std::vector<double>> closing_targets;  // per synergy (detail::closing_targets)
 
   std::mutex pool_mutex;
   std::vector<std::unique_ptr<Workspace>> pool;
@@ -322,12 +312,7 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     QDGRASP_THROW_UNLESS(it != links.end(), gripper->description_file, ": actuated joint '", a.name, "' not found");
     actuated_link.push_back(int(it - links.begin()));
   }
-  const Eigen::VectorXd open = gripper->open_configuration();
-  for (const gripper::Synergy& synergy : gripper->description.synergies) {
-    std::vector<double>& targets = closing_targets.emplace_back();
-    for (const auto& a : gripper->description.actuated_joints) targets.push_back(open[a.q_index]);
-    for (int a : synergy.actuated) targets[std::size_t(a)] = gripper->description.actuated_joints[std::size_t(a)].closed;
-  }
+  closing_targets = detail::closing_targets(*gripper);
   for (int f : gripper->finger_link_indices) links[std::size_t(bullet_of_hand_link[std::size_t(f)])].finger = true;
   for (const auto& part : object->collision_parts) {
     ShapeData s;
@@ -368,10 +353,18 @@ struct BulletEvaluator::Workspace {
   void reset(const Isometry3& base_pose, const Eigen::VectorXd& q, const Isometry3& object_pose, double rolling,
              double spinning);
   void position_control(int link, double target, double kp, double kd, double max_velocity, double force) const;
-  struct Contacts {
-    bool hand = false, finger = false, penetrating = false;
-    int hand_points = 0, finger_points = 0;
-  };
+  // The engine side of detail::simulate (src/eval/protocol.hpp).
+  bool step(detail::Trial& t);
+  void position_control_mount(int k, double target, double kp, double kd, double max_velocity, double force) const {
+    position_control(k, target, kp, kd, max_velocity, force);
+  }
+  void position_control_actuated(int a, double target, double kp, double kd, double max_velocity, double force) const {
+    position_control(scene.actuated_link[std::size_t(a)], target, kp, kd, max_velocity, force);
+  }
+  [[nodiscard]] double mount_position(int k) const { return double(hand->getJointPos(k)); }
+  [[nodiscard]] double actuated_velocity(int a) const {
+    return double(hand->getJointVel(scene.actuated_link[std::size_t(a)]));
+  }
   /// The hand's collider of a manifold (nullptr if the hand is not in it); whether it is body 0.
   [[nodiscard]] const btMultiBodyLinkCollider* hand_side(const btPersistentManifold& manifold,
                                                          bool* hand_is_body0 = nullptr) const;
@@ -626,7 +619,7 @@ std::string BulletEvaluator::Workspace::link_name(const btMultiBodyLinkCollider&
   return collider.m_link < 0 ? std::string("base") : scene.links[std::size_t(collider.m_link)].name;
 }
 
-BulletEvaluator::Workspace::Contacts BulletEvaluator::Workspace::contacts() const {
+detail::Contacts BulletEvaluator::Workspace::contacts() const {
   // pybullet's getContactPoints reports every point of every manifold, including points at a
   // small positive distance (protocol 8.1 step 7); only hand-object pairs exist here.
   Contacts out;
@@ -742,21 +735,6 @@ struct Lease {
   BulletEvaluator::Workspace& operator*() const { return *w; }
 };
 
-/// One simulated trial (protocol 8.1 steps 3-9) from a clean state.
-struct Trial {
-  Status status = Status::NoContact;
-  bool touched = false;
-  bool success = false;
-  int fitness = 0;
-  int steps = 0;
-  std::vector<ShakeResult> shakes;
-  Eigen::VectorXd joints_after;
-  Displacement closing;
-  double closing_time = 0, shaking_time = 0, stepping = 0;
-  std::string message;
-  std::vector<StepRecord>* trace = nullptr;  // BulletEvaluator::trace: a record after every step
-  std::string phase;
-};
 
 }  // namespace
 
@@ -879,10 +857,9 @@ Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
   return eigen(inertia);
 }
 
-namespace {
-
 /// Steps the world once, timing it; false when the state went non-finite or ran away.
-bool step(BulletEvaluator::Workspace& w, Trial& t) {
+bool BulletEvaluator::Workspace::step(Trial& t) {
+  Workspace& w = *this;
   const auto start = Clock::now();
   w.world->stepSimulation(btScalar(w.scene.options.time_step), 0, btScalar(w.scene.options.time_step));
   t.stepping += seconds_since(start);
@@ -908,101 +885,13 @@ bool step(BulletEvaluator::Workspace& w, Trial& t) {
   return false;
 }
 
-/// Protocol 8.1 steps 3 and 6-9 from the state `reset` left (overlap already excluded).
-void simulate(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t) {
-  const BulletEvaluator::Scene& s = w.scene;
-  const BulletOptions& opt = s.options;
-  const gripper::GripperDescription& d = s.gripper->description;
-  const Isometry3 object_start = w.object_pose();
-
-  // The seed teleports the hand and steps once before anything else (protocol 8.1 step 3); in a
-  // clean state that step runs the default motors only.
-  t.phase = "settle";
-  if (!step(w, t)) return;
-
-  // Closing (protocol 8.1 step 6): the synergy's joints driven closed, the other actuated joints
-  // held at their start value, the mount joints held at 0. Commands persist, so they are set
-  // once; pybullet re-sends the same values every step.
-  const auto closing_start = Clock::now();
-  const std::vector<double>& targets = s.closing_targets[std::size_t(grasp.synergy)];
-  for (std::size_t a = 0; a < d.actuated_joints.size(); ++a) {
-    const gripper::ActuatedJoint& j = d.actuated_joints[a];
-    w.position_control(s.actuated_link[a], targets[a], opt.finger_position_gain, opt.finger_velocity_gain, j.velocity,
-                       j.force);
-  }
-  for (int k = 0; k < s.mount_count; ++k) {
-    w.position_control(k, 0.0, opt.finger_position_gain, opt.finger_velocity_gain, opt.hold_max_velocity, d.base_hold_force);
-  }
-  t.phase = "closing";
-  int still = 0;  // consecutive steps with every actuated joint still and no contact (closing_still_velocity)
-  for (int i = 0; i < opt.closing_steps && (opt.closing_still_velocity <= 0 || still < opt.closing_still_steps); ++i) {
-    if (!t.touched) t.touched = w.contacts().finger;
-    if (!step(w, t)) return;
-    if (opt.closing_still_velocity > 0) {
-      // Only without any hand-object contact point (down to Bullet's breaking distance): the
-      // object is at rest or was pushed out and drifts away from a hand that no longer moves, so
-      // NoContact is as good as decided. A grasp keeps its full closing, whose squeeze shapes the
-      // shakes' outcome (measured: stopping grasps early cost 4 points of fitness agreement).
-      bool all_still = !w.contacts().hand;
-      for (const int link : s.actuated_link) {
-        all_still = all_still && std::abs(double(w.hand->getJointVel(link))) < opt.closing_still_velocity;
-      }
-      still = all_still ? still + 1 : 0;
-    }
-  }
-  t.success = w.contacts().finger;
-  t.touched = t.touched || t.success;
-  t.joints_after = w.joints();
-  t.closing = displacement(object_start, w.object_pose());
-  t.closing_time = seconds_since(closing_start);
-  if (!t.success) {
-    t.status = Status::NoContact;
-    return;
-  }
-
-  // Shaking (protocol 8.1 step 8): each shake runs its targets +a, -a, 0 for steps_per_target
-  // steps each and fails as soon as the hand has no contact after a block; the remaining
-  // targets are skipped (they cannot change the outcome), the next shake still runs.
-  const auto shaking_start = Clock::now();
-  t.status = Status::Grasped;
-  for (const ShakeSpec& shake : opt.shakes) {
-    ShakeResult r;
-    r.name = shake.name;
-    const Isometry3 in_hand_start = w.hand_base_pose().inverse() * w.object_pose();
-    const int steps_before = t.steps;
-    r.survived = true;
-    for (const double target : {shake.amplitude, -shake.amplitude, 0.0}) {
-      t.phase = shake.name + " " + std::to_string(r.targets_done);
-      w.position_control(shake.mount_joint, target, shake.position_gain, shake.velocity_gain, shake.max_velocity,
-                         shake.force);
-      for (int i = 0; i < opt.steps_per_target; ++i) {
-        if (!step(w, t)) return;
-        r.joint_peak = std::max(r.joint_peak, std::abs(double(w.hand->getJointPos(shake.mount_joint))));
-      }
-      ++r.targets_done;
-      r.joint_after_target.push_back(double(w.hand->getJointPos(shake.mount_joint)));
-      if (!w.contacts().hand) {
-        r.survived = false;
-        break;
-      }
-    }
-    r.steps = t.steps - steps_before;
-    r.object_in_hand = displacement(in_hand_start, w.hand_base_pose().inverse() * w.object_pose());
-    t.fitness += r.survived ? 1 : 0;
-    t.shakes.push_back(std::move(r));
-  }
-  t.shaking_time = seconds_since(shaking_start);
-}
-
-}  // namespace
-
 bool BulletEvaluator::bullet_penetrates(const prior::Grasp& grasp) const {
   check_grasp(grasp);
   Lease w(*scene_);
   w->reset(grasp.base_pose, start_configuration(grasp), Isometry3::Identity(), scene_->options.rolling_friction,
            scene_->options.spinning_friction);
   Trial t;
-  if (!step(*w, t)) return false;
+  if (!w->step(t)) return false;
   return w->contacts().penetrating;
 }
 
@@ -1015,7 +904,7 @@ Trial traced_trial(BulletEvaluator::Workspace& w, const prior::Grasp& grasp, con
   w.reset(grasp.base_pose, q, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
   Trial t;
   t.trace = &records;
-  simulate(w, grasp, t);
+  detail::simulate(w, w.scene.gripper->description, opt, w.scene.closing_targets[std::size_t(grasp.synergy)], t);
   return t;
 }
 
@@ -1116,7 +1005,7 @@ EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::ui
   w->reset(grasp.base_pose, out.joints_before, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
   out.time.setup = seconds_since(start);
   Trial nominal;
-  simulate(*w, grasp, nominal);
+  detail::simulate(*w, s.gripper->description, opt, s.closing_targets[std::size_t(grasp.synergy)], nominal);
   out.status = nominal.status;
   out.touched = nominal.touched;
   out.success = nominal.success && nominal.status != Status::PhysicsFailure;
@@ -1138,18 +1027,13 @@ EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::ui
     start = Clock::now();
     Rng rng = Rng::stream(opt.seed, "dr", id);
     for (int k = 0; k < dr.trials; ++k) {
-      Isometry3 object_pose = Isometry3::Identity();
-      object_pose.translation() = Vector3(rng.normal(), rng.normal(), rng.normal()) * dr.position_sd;
-      const Vector3 rpy = Vector3(rng.normal(), rng.normal(), rng.normal()) * dr.orientation_sd;
-      object_pose.linear() = euler_rotation(rpy);
-      const double rolling = rng.uniform(dr.rolling_friction_min, dr.rolling_friction_max);
-      const double spinning = rng.uniform(dr.spinning_friction_min, dr.spinning_friction_max);
+      const auto [object_pose, rolling, spinning] = detail::draw_dr_trial(rng, dr);
       ++out.dr_trials;
       // The pre-check sees the hand in the perturbed object's frame.
       if (w->checker.check(object_pose.inverse() * grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides) continue;
       w->reset(grasp.base_pose, out.joints_before, object_pose, rolling, spinning);
       Trial t;
-      simulate(*w, grasp, t);
+      detail::simulate(*w, s.gripper->description, opt, s.closing_targets[std::size_t(grasp.synergy)], t);
       out.dr_steps += t.steps;
       out.time.stepping += t.stepping;
       if (t.status != Status::PhysicsFailure) out.dr_score += t.fitness;
