@@ -17,7 +17,7 @@
 #include <thread>
 #include <unistd.h>
 
-#include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/eval/engines.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/io/acronym.hpp"
 #include "qdgrasp/io/coverage.hpp"
@@ -106,7 +106,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
   if (config.threads == 0) config.threads = std::max(1u, std::thread::hardware_concurrency());
   eval::BulletOptions physics = rc.physics;
   physics.seed = config.seed;
-  auto evaluator = std::make_shared<const eval::BulletEvaluator>(scene.hand, scene.object, physics);
+  auto evaluator = eval::make_evaluator(rc.engine, scene.hand, scene.object, physics, rc.mujoco);
   pipeline::GraspSearch search(scene.hand, scene.object, evaluator, config);
   const fs::path dir = out.empty() ? fs::path("runs") / (config.method.name + "_seed" + std::to_string(config.seed)) : fs::path(out);
   fs::create_directories(dir);
@@ -237,6 +237,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"hand", rc.hand},
       {"object", rc.object},
       {"physics", rc.physics.physics},
+      {"engine", rc.engine},
       {"seed", config.seed},
       {"budget", config.budget},
       {"interrupted", g_stop.load()},
@@ -293,6 +294,7 @@ struct EvaluateOptions {
   std::uint64_t seed = 0;
   io::RunConfig scene;  // finder_box, contact_normals, contact_points for --genomes
   std::string physics = "default";  // eval::apply_physics_preset
+  std::string engine = "bullet";    // eval::make_evaluator
 };
 
 int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
@@ -314,7 +316,8 @@ int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
   eval::BulletOptions physics;
   eval::apply_physics_preset(physics, o.physics);
   physics.seed = o.seed;
-  const eval::BulletEvaluator evaluator(scene.hand, scene.object, physics);
+  const auto evaluator_ptr = eval::make_evaluator(o.engine, scene.hand, scene.object, physics);
+  const eval::Evaluator& evaluator = *evaluator_ptr;
   const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
   const auto start = std::chrono::steady_clock::now();
   const auto results = evaluator.evaluate_batch(requests, threads);
@@ -387,9 +390,15 @@ int evaluate(const EvaluateOptions& o) {
   for (std::size_t i = 0; i < o.init_joints.size(); ++i) grasp.initial_joints.push_back({genes[i].q_index, o.init_joints[i]});
   eval::BulletOptions physics;
   eval::apply_physics_preset(physics, o.physics);
-  const eval::BulletEvaluator evaluator(scene.hand, scene.object, physics);
-  const eval::EvaluationResult r = evaluator.evaluate({grasp, 0});
-  if (!o.trace.empty()) write_trace(o.trace, evaluator.trace(grasp), *scene.hand);
+  const auto evaluator = eval::make_evaluator(o.engine, scene.hand, scene.object, physics);
+  const eval::EvaluationResult r = evaluator->evaluate({grasp, 0});
+  if (!o.trace.empty()) {
+    if (const auto* bullet = dynamic_cast<const eval::BulletEvaluator*>(evaluator.get())) {
+      write_trace(o.trace, bullet->trace(grasp), *scene.hand);
+    } else if (const auto* mujoco = dynamic_cast<const eval::MujocoEvaluator*>(evaluator.get())) {
+      write_trace(o.trace, mujoco->trace(grasp), *scene.hand);
+    }
+  }
   nlohmann::json shakes = nlohmann::json::array();
   for (const auto& s : r.shakes) {
     shakes.push_back({{"name", s.name}, {"survived", s.survived}, {"targets_done", s.targets_done}, {"steps", s.steps},
@@ -523,6 +532,8 @@ int main(int argc, char** argv) {
   std::string physics_preset = "default";
   auto* o_physics = run_cmd->add_option("--physics", physics_preset, "physics preset: default (the paper's protocol) or fast (docs/evaluator.md)")
       ->check(CLI::IsMember(eval::physics_preset_names()))->capture_default_str();
+  auto* o_engine = run_cmd->add_option("--engine", rc.engine, "physics engine: bullet (the paper's) or mujoco (docs/evaluator.md)")
+      ->check(CLI::IsMember(eval::engine_names()))->capture_default_str();
   auto* o_record = run_cmd->add_flag("--evaluations", rc.record_evaluations,
                                      "also write evaluations.csv: every evaluation, valid or not (qdgrasp_bench_eval --from-run)");
 
@@ -564,6 +575,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--physics", eo.physics, "physics preset: default (the paper's protocol) or fast")
       ->check(CLI::IsMember(eval::physics_preset_names()))->capture_default_str();
   eval_cmd->add_flag("--json", eo.json, "one JSON line");
+  eval_cmd->add_option("--engine", eo.engine, "physics engine: bullet or mujoco")
+      ->check(CLI::IsMember(eval::engine_names()))->capture_default_str();
   eval_cmd->add_option("--trace", eo.trace, "single pose: write the state after every Bullet step to this CSV");
 
   std::string list_assets = "../shared/assets";
@@ -600,6 +613,7 @@ int main(int argc, char** argv) {
         if (o_scene[1]->count()) file.contact_normals = rc.contact_normals;
         if (o_scene[2]->count()) file.contact_points = rc.contact_points;
         if (o_physics->count()) eval::apply_physics_preset(file.physics, physics_preset);
+        if (o_engine->count()) file.engine = rc.engine;
         rc = file;
       } else {
         rc.search.method = pipeline::parse_method(method);

@@ -61,11 +61,36 @@ else()
   pkg_check_modules(QDGRASP_BULLET REQUIRED IMPORTED_TARGET bullet)
 endif()
 
+# MuJoCo (Debian's libmujoco-dev), the second engine: optional. Without it the build has the
+# Bullet engine only and `--engine mujoco` says what is missing (src/eval/mujoco/unavailable.cpp).
+option(QDGRASP_WITH_MUJOCO "Build the MuJoCo physics back-end when libmujoco-dev is found" ON)
+# Found by header and library rather than Debian's mujocoConfig.cmake, whose target names an
+# include folder of libqhull-dev that the package does not pull in.
+if(QDGRASP_WITH_MUJOCO)
+  find_path(QDGRASP_MUJOCO_INCLUDE mujoco/mujoco.h)
+  find_library(QDGRASP_MUJOCO_LIBRARY mujoco)
+  if(QDGRASP_MUJOCO_INCLUDE AND QDGRASP_MUJOCO_LIBRARY)
+    message(STATUS "qdgrasp: MuJoCo found (${QDGRASP_MUJOCO_LIBRARY}): engine 'mujoco' enabled")
+  else()
+    message(STATUS "qdgrasp: MuJoCo not found (install libmujoco-dev): engine 'mujoco' disabled")
+  endif()
+endif()
+if(QDGRASP_WITH_MUJOCO AND QDGRASP_MUJOCO_INCLUDE AND QDGRASP_MUJOCO_LIBRARY)
+  set(QDGRASP_MUJOCO_SOURCES eval/mujoco/mujoco_evaluator.cpp)
+  set(QDGRASP_MUJOCO_TARGET ${QDGRASP_MUJOCO_LIBRARY})
+else()
+  set(QDGRASP_MUJOCO_SOURCES eval/mujoco/unavailable.cpp)
+  set(QDGRASP_MUJOCO_TARGET "")
+endif()
+
 qdgrasp_add_component(eval
-  SOURCES eval/evaluator.cpp eval/fcl/collision_check.cpp eval/bullet/bullet_evaluator.cpp
-          eval/bullet/free_closing.cpp
+  SOURCES eval/evaluator.cpp eval/engines.cpp eval/fcl/collision_check.cpp eval/bullet/bullet_evaluator.cpp
+          eval/bullet/free_closing.cpp ${QDGRASP_MUJOCO_SOURCES}
   PUBLIC qdgrasp_prior
-  PRIVATE fcl PkgConfig::QDGRASP_BULLET)
+  PRIVATE fcl PkgConfig::QDGRASP_BULLET ${QDGRASP_MUJOCO_TARGET})
+if(QDGRASP_MUJOCO_TARGET)
+  target_include_directories(qdgrasp_eval SYSTEM PRIVATE ${QDGRASP_MUJOCO_INCLUDE})
+endif()
 
 # ---- qdgrasp::pipeline: a grasp-search run (prior + evaluator + QD algorithm), names ----------
 qdgrasp_add_component(pipeline

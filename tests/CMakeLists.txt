@@ -52,8 +52,9 @@ target_compile_definitions(qdgrasp_test_gripper PRIVATE
   QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_gripper)
 
-# Evaluator: the FCL overlap pre-check and the Bullet back-end.
-add_executable(qdgrasp_test_eval eval/test_collision_check.cpp eval/test_bullet_evaluator.cpp)
+# Evaluator: the FCL overlap pre-check, the Bullet and MuJoCo back-ends.
+add_executable(qdgrasp_test_eval eval/test_collision_check.cpp eval/test_bullet_evaluator.cpp
+  eval/test_mujoco_evaluator.cpp)
 target_link_libraries(qdgrasp_test_eval PRIVATE qdgrasp::eval qdgrasp_catch_main qdgrasp_program_options)
 target_compile_definitions(qdgrasp_test_eval PRIVATE
   QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")

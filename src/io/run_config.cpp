@@ -4,6 +4,8 @@
 // parameter is added in one place.
 #include "qdgrasp/io/run_config.hpp"
 
+#include <algorithm>
+
 #include <yaml-cpp/yaml.h>
 
 #include <set>
@@ -86,6 +88,22 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"protocol", "overlap_margin"}, p.overlap_margin);
   f(Path{"skip_free_closing"}, p.skip_free_closing);
   f(Path{"protocol", "shakes"}, p.shakes);
+  f(Path{"engine"}, c.engine);
+  auto& mj = c.mujoco;
+  f(Path{"mujoco", "solver"}, mj.solver);
+  f(Path{"mujoco", "cone"}, mj.cone);
+  f(Path{"mujoco", "iterations"}, mj.iterations);
+  f(Path{"mujoco", "tolerance"}, mj.tolerance);
+  f(Path{"mujoco", "noslip_iterations"}, mj.noslip_iterations);
+  f(Path{"mujoco", "multiccd"}, mj.multiccd);
+  f(Path{"mujoco", "condim"}, mj.condim);
+  f(Path{"mujoco", "hull_margin"}, mj.hull_margin);
+  f(Path{"mujoco", "touch_distance"}, mj.touch_distance);
+  f(Path{"mujoco", "solref_timeconst"}, mj.solref_timeconst);
+  f(Path{"mujoco", "solref_dampratio"}, mj.solref_dampratio);
+  f(Path{"mujoco", "impratio"}, mj.impratio);
+  f(Path{"mujoco", "solimp"}, mj.solimp_dmin, mj.solimp_dmax);
+  f(Path{"mujoco", "solimp_width"}, mj.solimp_width);
   auto& dr = p.domain_randomisation;
   f(Path{"domain_randomisation", "trials"}, dr.trials);
   f(Path{"domain_randomisation", "position_sd"}, dr.position_sd);
@@ -263,6 +281,12 @@ void check_unknown(const YAML::Node& node, const std::string& prefix, const std:
 void RunConfig::validate() const {
   search.validate();
   physics.validate();
+  {
+    const auto& names = eval::engine_names();
+    QDGRASP_THROW_UNLESS(std::find(names.begin(), names.end(), engine) != names.end(),
+                         "engine: must be bullet or mujoco, got '", engine, "'");
+  }
+  mujoco.validate();
   QDGRASP_THROW_UNLESS(!hand.empty(), "hand: must not be empty");
   QDGRASP_THROW_UNLESS(!object.empty(), "object: must not be empty");
   (void)parse_frame(reference_frame, "reference_frame");

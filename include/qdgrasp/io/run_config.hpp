@@ -2,7 +2,7 @@
 //
 // Every parameter of `qdgrasp run`, with the paper's defaults: what to grasp (hand, object,
 // assets), the method and budget, the search settings (pipeline::SearchConfig) and the physics
-// protocol (eval::BulletOptions). A run writes its effective configuration to config.yaml; that
+// protocol (eval::BulletOptions), the engine that simulates it. A run writes its effective configuration to config.yaml; that
 // file alone repeats the run (`qdgrasp run --config DIR/config.yaml`). Unknown keys, wrong types
 // and out-of-range values are errors naming the file and the key.
 #pragma once
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/eval/engines.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
 namespace qdgrasp::io {
@@ -32,6 +32,9 @@ struct RunConfig {
   bool record_evaluations = false;
   pipeline::SearchConfig search;
   eval::BulletOptions physics;
+  /// The physics engine (eval::engine_names(): bullet, mujoco) and MuJoCo's own settings.
+  std::string engine = "bullet";
+  eval::MujocoSettings mujoco;
 
   /// Checks every value (search and physics); throws naming the key.
   void validate() const;

@@ -26,6 +26,7 @@
 #include "qdgrasp/common/rng.hpp"
 #include "qdgrasp/eval/collision_check.hpp"
 #include "free_closing.hpp"
+#include "../hand_parts.hpp"
 #include "../protocol.hpp"
 
 namespace qdgrasp::eval {
@@ -36,12 +37,13 @@ using Clock = std::chrono::steady_clock;
 using gripper::JointType;
 using detail::Contacts;
 using detail::Trial;
+using detail::ShapeData;
+using detail::shape_data;
+using detail::is_seed_mount_chain;
 using detail::displacement;
 
 // pybullet's gUrdfDefaultCollisionMargin: every URDF shape and link compound gets it.
 constexpr double kUrdfMargin = 0.001;
-// pybullet tessellates a URDF cylinder into a hull of 2 x 32 points (BulletUrdfImporter).
-constexpr int kCylinderSteps = 32;
 // Collision filter groups: the hand collides with the object only (self-collision is off in the
 // seed, so hand-hand pairs never produce contacts; filtering them saves broad-phase work).
 constexpr int kHandGroup = 1 << 6;
@@ -59,44 +61,6 @@ Isometry3 eigen(const btTransform& t) {
   return out;
 }
 
-/// One convex collision element of a link, in the link frame.
-struct ShapeData {
-  enum class Kind { Box, Sphere, Hull } kind = Kind::Hull;
-  Isometry3 origin = Isometry3::Identity();
-  Vector3 half_extents = Vector3::Zero();
-  double radius = 0.0;
-  Eigen::Matrix3Xd points;  // Hull
-};
-
-ShapeData shape_data(const gripper::Shape& shape) {
-  ShapeData out;
-  out.origin = shape.origin;
-  switch (shape.kind) {
-    case gripper::Shape::Kind::Box:
-      out.kind = ShapeData::Kind::Box;
-      out.half_extents = 0.5 * shape.box_size;
-      break;
-    case gripper::Shape::Kind::Sphere:
-      out.kind = ShapeData::Kind::Sphere;
-      out.radius = shape.radius;
-      break;
-    case gripper::Shape::Kind::Cylinder: {
-      out.points.resize(3, 2 * kCylinderSteps);
-      for (int i = 0; i < kCylinderSteps; ++i) {
-        const double a = 2.0 * std::numbers::pi * double(i) / kCylinderSteps;
-        const double x = shape.radius * std::sin(a), y = shape.radius * std::cos(a);
-        out.points.col(2 * i) = Vector3(x, y, 0.5 * shape.length);
-        out.points.col(2 * i + 1) = Vector3(x, y, -0.5 * shape.length);
-      }
-      break;
-    }
-    case gripper::Shape::Kind::Mesh:
-      // pybullet makes one convex hull of every vertex of an .stl / .dae (protocol 2).
-      out.points = shape.mesh.vertices;
-      break;
-  }
-  return out;
-}
 
 /// One Bullet link of the hand multibody (mount links first, then the hand's links).
 struct LinkData {
@@ -116,21 +80,6 @@ struct LinkData {
   bool finger = false;
 };
 
-/// The seed's mount chain (protocol 2): translation x, y, z then rotation x, y, z, identity
-/// origins. Returns true when the URDF's chain has exactly this form.
-bool is_seed_mount_chain(const gripper::HandModel& hand) {
-  if (hand.mount_joints.size() != 6) return false;
-  for (std::size_t k = 0; k < 6; ++k) {
-    const auto& j = hand.mount_joints[k];
-    const JointType want = k < 3 ? JointType::Prismatic : JointType::Revolute;
-    const bool type_ok = j.type == want || (k >= 3 && j.type == JointType::Continuous);
-    if (!type_ok || !j.axis.isApprox(Vector3::Unit(Eigen::Index(k % 3)), 1e-9) ||
-        !j.origin.matrix().isApprox(Isometry3::Identity().matrix(), 1e-12)) {
-      return false;
-    }
-  }
-  return true;
-}
 
 /// A btCompoundShape of a link's shapes, children placed in the link's COM frame, with
 /// pybullet's margins. The caller owns the children (deleted by delete_compound).
@@ -820,22 +769,12 @@ const geometry::ObjectModel& BulletEvaluator::object() const noexcept { return *
 int BulletEvaluator::scalar_bytes() noexcept { return int(sizeof(btScalar)); }
 
 Eigen::VectorXd BulletEvaluator::start_configuration(const prior::Grasp& grasp) const {
-  Eigen::VectorXd q = scene_->gripper->open_configuration();
-  for (const prior::JointValue& j : grasp.initial_joints) q[j.q_index] = j.value;
-  return q;
+  return detail::start_configuration(*scene_->gripper, grasp);
 }
 
 void BulletEvaluator::check_grasp(const prior::Grasp& grasp) const {
   Evaluator::check_grasp(grasp);
-  const auto& g = *scene_->gripper;
-  QDGRASP_THROW_UNLESS(grasp.synergy >= 0 && std::size_t(grasp.synergy) < g.description.synergies.size(),
-                       "grasp: synergy ", grasp.synergy, " out of range for ", g.description.name, " (",
-                       g.description.synergies.size(), " synergies)");
-  for (const prior::JointValue& j : grasp.initial_joints) {
-    QDGRASP_THROW_UNLESS(j.q_index >= 0 && std::size_t(j.q_index) < g.hand.dof() && std::isfinite(j.value),
-                         "grasp: initial joint entry ", j.q_index, " = ", j.value, " is not a finite value of a joint of ",
-                         g.description.name);
-  }
+  detail::check_hand_grasp(*scene_->gripper, grasp);
 }
 
 bool BulletEvaluator::results_depend_on_id() const { return scene_->options.domain_randomisation.trials > 0; }

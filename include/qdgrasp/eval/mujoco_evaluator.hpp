@@ -1,0 +1,119 @@
+// qdgrasp/eval/mujoco_evaluator.hpp: a second physics back-end, MuJoCo (Debian's libmujoco-dev,
+// 2.2), behind the same Evaluator interface and the same protocol as the Bullet one (protocol
+// 8.1: the seed's closing, translation shake and rotation shake, with the same targets, gains,
+// forces and step counts; success = a finger touches after closing; fitness = shakes survived;
+// domain randomisation drawn from the same streams). Compiled in src/eval/mujoco/.
+//
+// The model is MJCF generated in memory from the same hand URDF + description and the object's
+// convex parts (MujocoEvaluator::mjcf() returns it): one body per link, the six mount joints of
+// the seed's URDFs (translation x, y, z, rotation x, y, z of the hand base), the hand's joints
+// with their limits, the object as a free body whose geoms are its convex parts. Masses and
+// inertias follow the Bullet back-end (pybullet's rule: the box inertia of the collision shapes'
+// bounding box, 1 kg for a link without <inertial>), gravity is off, 1/240 s per step.
+//
+// What MuJoCo expresses differently (docs/evaluator.md, "MuJoCo"):
+// - pybullet's motors are velocity constraints solved with the contacts (target velocity
+//   kp (q* - q) / dt + (1 - kd) v, clamped to the max velocity; impulse at most force x dt), so a
+//   blocked finger squeezes with all its force. MuJoCo has no such actuator; each motor is built
+//   from MuJoCo parts with the same meaning: a rotor (a body of its own on a slide joint, whose
+//   armature no force can move) set to the target velocity every step, and a fixed tendon
+//   (joint - rotor) whose dry friction is the motor's force. The solver then drives the joint to
+//   the target velocity with at most that force, jointly with the contacts.
+// - Bullet's convex hulls carry a 1 mm collision margin that widens them (its boxes and spheres
+//   keep their size), so a hull meets a hull 2 mm apart and a box 1 mm apart; here each pair's
+//   contact acts below the same distance (MujocoSettings::hull_margin per hull), and a contact
+//   point is reported (the finger "touches") up to MujocoSettings::touch_distance farther, as
+//   Bullet keeps points up to its contact-breaking threshold.
+// - Bullet combines friction coefficients by product (lateral 0.5 x 0.5 = 0.25, spinning 0.1 x
+//   0.5, rolling 0.01 x 0.5); MuJoCo takes the larger of the two geoms', so the hand's geoms carry
+//   none and the object's carry the combined values.
+// - The simulation runs in the frame of the grasp (the hand's mount fixed at the origin, the
+//   object placed at base_pose^-1): with gravity off the physics is the same, and one compiled
+//   model serves every pose. Shakes along the base frame's axes only (the seed's).
+//
+// When qdgrasp is built without MuJoCo, mujoco_available() is false and the constructor throws
+// qdgrasp::InvalidArgument saying so.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "qdgrasp/eval/bullet_evaluator.hpp"
+
+namespace qdgrasp::eval {
+
+/// MuJoCo's own settings (the protocol's fields come from the BulletOptions passed beside them).
+struct MujocoSettings {
+  std::string solver = "newton";   // newton | cg | pgs
+  std::string cone = "elliptic";   // elliptic | pyramidal (pyramidal lost a handle grasp in the probe of issue 19)
+  int iterations = 100;            // constraint solver iterations
+  double tolerance = 1e-8;         // solver tolerance
+  int noslip_iterations = 0;       // MuJoCo's noslip post-solve (0 = off)
+  /// MuJoCo's impratio: how much harder friction is than the normal force (elliptic cones): a
+  /// soft friction creeps under a steady load, which a squeezed object does not do in Bullet.
+  double impratio = 100.0;
+  /// Multi-point convex-convex contacts (mjENBL_MULTICCD): a flat pad on a flat face gets a patch
+  /// of points instead of one. Off: measured on builtin:parallel / builtin:mug, it changed no
+  /// outcome class and cost 30% more time.
+  bool multiccd = false;
+  /// Contact dimensionality: 3 sliding friction only, 4 + torsional (Bullet's spinning friction),
+  /// 6 + rolling.
+  int condim = 4;
+  double hull_margin = 0.001;      // m: the skin of every convex hull (pybullet's URDF collision margin)
+  double touch_distance = 0.0002;  // m: contact points are reported this much beyond contact
+  /// Contact softness: MuJoCo's solref time constant, s (0 = two time steps, the stiffest MuJoCo
+  /// keeps stable; its own default, 0.02 s, let the protocol's squeeze push fingers through the
+  /// object) and damping ratio.
+  double solref_timeconst = 0.0;
+  double solref_dampratio = 1.0;
+  /// MuJoCo's contact impedance (solimp dmin, dmax, width): how hard a contact is; near 1 the
+  /// contact is nearly rigid. MuJoCo's contacts are soft in units of acceleration, so a light
+  /// finger pressed with the protocol's force sinks into the object unless they are hard.
+  double solimp_dmin = 0.99, solimp_dmax = 0.99, solimp_width = 0.001;
+
+  /// Throws qdgrasp::InvalidArgument naming the field and the value.
+  void validate() const;
+};
+
+/// Whether this build of qdgrasp has the MuJoCo back-end.
+[[nodiscard]] bool mujoco_available() noexcept;
+/// MuJoCo's version string ("2.2.2"), or "" without the back-end.
+[[nodiscard]] std::string mujoco_version();
+
+class MujocoEvaluator final : public Evaluator {
+ public:
+  /// `protocol`: the evaluation's protocol (time step, closing and shake steps, shakes, gains,
+  /// frictions, domain randomisation, overlap margin); its Bullet-only fields (solver_iterations,
+  /// skip_free_closing) are not used. world_shake_axes must be false.
+  MujocoEvaluator(std::shared_ptr<const gripper::Gripper> gripper, std::shared_ptr<const geometry::ObjectModel> object,
+                  BulletOptions protocol = {}, MujocoSettings settings = {});
+  ~MujocoEvaluator() override;
+  MujocoEvaluator(const MujocoEvaluator&) = delete;
+  MujocoEvaluator& operator=(const MujocoEvaluator&) = delete;
+
+  [[nodiscard]] std::string name() const override { return "mujoco"; }
+  [[nodiscard]] bool results_depend_on_id() const override;
+  [[nodiscard]] const BulletOptions& options() const noexcept;
+  [[nodiscard]] const MujocoSettings& settings() const noexcept;
+  [[nodiscard]] const gripper::Gripper& gripper() const noexcept;
+  [[nodiscard]] const geometry::ObjectModel& object() const noexcept;
+
+  /// The generated MJCF (what MuJoCo compiled), for inspection and for MuJoCo's own tools.
+  [[nodiscard]] const std::string& mjcf() const noexcept;
+
+  /// The nominal trial, recording the state after every step (mount, joints, object pose, contact
+  /// point counts; StepRecord::manifolds and ::points stay empty); empty on an overlap.
+  [[nodiscard]] std::vector<StepRecord> trace(const prior::Grasp& grasp) const;
+
+  struct Scene;
+  struct Workspace;
+
+ protected:
+  void check_grasp(const prior::Grasp& grasp) const override;
+  [[nodiscard]] EvaluationResult do_evaluate(const prior::Grasp& grasp, std::uint64_t id) const override;
+
+ private:
+  std::unique_ptr<Scene> scene_;
+};
+
+}  // namespace qdgrasp::eval

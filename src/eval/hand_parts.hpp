@@ -1,0 +1,93 @@
+// src/eval/hand_parts.hpp (internal to the physics back-ends): what both engines read from a
+// gripper the same way: its convex collision elements (pybullet's conversions, protocol 2), the
+// seed's mount chain test, a grasp's start configuration and the checks of a grasp request.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "qdgrasp/common/error.hpp"
+#include "qdgrasp/gripper/gripper.hpp"
+#include "qdgrasp/prior/prior.hpp"
+
+namespace qdgrasp::eval::detail {
+
+// pybullet tessellates a URDF cylinder into a hull of 2 x 32 points (BulletUrdfImporter).
+constexpr int kCylinderSteps = 32;
+
+/// One convex collision element of a link, in the link frame.
+struct ShapeData {
+  enum class Kind { Box, Sphere, Hull } kind = Kind::Hull;
+  Isometry3 origin = Isometry3::Identity();
+  Vector3 half_extents = Vector3::Zero();
+  double radius = 0.0;
+  Eigen::Matrix3Xd points;  // Hull
+};
+
+inline ShapeData shape_data(const gripper::Shape& shape) {
+  ShapeData out;
+  out.origin = shape.origin;
+  switch (shape.kind) {
+    case gripper::Shape::Kind::Box:
+      out.kind = ShapeData::Kind::Box;
+      out.half_extents = 0.5 * shape.box_size;
+      break;
+    case gripper::Shape::Kind::Sphere:
+      out.kind = ShapeData::Kind::Sphere;
+      out.radius = shape.radius;
+      break;
+    case gripper::Shape::Kind::Cylinder: {
+      out.points.resize(3, 2 * kCylinderSteps);
+      for (int i = 0; i < kCylinderSteps; ++i) {
+        const double a = 2.0 * std::numbers::pi * double(i) / kCylinderSteps;
+        const double x = shape.radius * std::sin(a), y = shape.radius * std::cos(a);
+        out.points.col(2 * i) = Vector3(x, y, 0.5 * shape.length);
+        out.points.col(2 * i + 1) = Vector3(x, y, -0.5 * shape.length);
+      }
+      break;
+    }
+    case gripper::Shape::Kind::Mesh:
+      // pybullet makes one convex hull of every vertex of an .stl / .dae (protocol 2).
+      out.points = shape.mesh.vertices;
+      break;
+  }
+  return out;
+}
+
+/// The seed's mount chain (protocol 2): translation x, y, z then rotation x, y, z, identity
+/// origins. Returns true when the URDF's chain has exactly this form.
+inline bool is_seed_mount_chain(const gripper::HandModel& hand) {
+  if (hand.mount_joints.size() != 6) return false;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const auto& j = hand.mount_joints[k];
+    const gripper::JointType want = k < 3 ? gripper::JointType::Prismatic : gripper::JointType::Revolute;
+    const bool type_ok = j.type == want || (k >= 3 && j.type == gripper::JointType::Continuous);
+    if (!type_ok || !j.axis.isApprox(Vector3::Unit(Eigen::Index(k % 3)), 1e-9) ||
+        !j.origin.matrix().isApprox(Isometry3::Identity().matrix(), 1e-12)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The start configuration of a grasp: open fingers, initial joints, gene joints.
+inline Eigen::VectorXd start_configuration(const gripper::Gripper& g, const prior::Grasp& grasp) {
+  Eigen::VectorXd q = g.open_configuration();
+  for (const prior::JointValue& j : grasp.initial_joints) q[j.q_index] = j.value;
+  return q;
+}
+
+/// The checks of a grasp request every back-end makes (after Evaluator::check_grasp's): a
+/// synergy the hand has, initial joints that exist and are finite.
+inline void check_hand_grasp(const gripper::Gripper& g, const prior::Grasp& grasp) {
+  QDGRASP_THROW_UNLESS(grasp.synergy >= 0 && std::size_t(grasp.synergy) < g.description.synergies.size(),
+                       "grasp: synergy ", grasp.synergy, " out of range for ", g.description.name, " (",
+                       g.description.synergies.size(), " synergies)");
+  for (const prior::JointValue& j : grasp.initial_joints) {
+    QDGRASP_THROW_UNLESS(j.q_index >= 0 && std::size_t(j.q_index) < g.hand.dof() && std::isfinite(j.value),
+                         "grasp: initial joint entry ", j.q_index, " = ", j.value, " is not a finite value of a joint of ",
+                         g.description.name);
+  }
+}
+
+}  // namespace qdgrasp::eval::detail
