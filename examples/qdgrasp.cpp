@@ -58,16 +58,21 @@ void write_pose(std::ostream& out, const geometry::ObjectModel& object, const ge
       << ',' << q.y() << ',' << q.z() << ',' << q.w();
 }
 
-void write_csv_header(std::ostream& out, const gripper::Gripper& hand, Eigen::Index genes) {
+/// grasps.csv's header; `cross` names the engines that cross-checked the successes (--engine
+/// both): a <engine>_status and <engine>_fitness column each, last.
+void write_csv_header(std::ostream& out, const gripper::Gripper& hand, Eigen::Index genes,
+                      const std::vector<std::string>& cross) {
   out << "id,generation,status,success,touched,fitness,dr_score,dr_trials,com_x,com_y,com_z,x,y,z,qx,qy,qz,qw,synergy,nu";
   for (const auto& j : hand.hand.joints) {
     if (j.movable()) out << ",q_" << j.name;
   }
   for (Eigen::Index g = 0; g < genes; ++g) out << ",gene_" << g;
+  for (const auto& e : cross) out << ',' << e << "_status," << e << "_fitness";
   out << '\n';
 }
 
-void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geometry::ObjectModel& object) {
+void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geometry::ObjectModel& object,
+                   const std::vector<std::string>& cross) {
   const auto& e = r.result;
   out << r.id << ',' << r.generation << ',' << eval::to_string(e.status) << ',' << int(e.success) << ','
       << int(e.touched) << ',' << e.fitness << ',' << e.dr_score << ',' << e.dr_trials << ',' << e.descriptor.x()
@@ -78,6 +83,16 @@ void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geom
   if (std::isfinite(r.grasp.nu)) out << r.grasp.nu;
   for (Eigen::Index i = 0; i < e.joints_after.size(); ++i) out << ',' << e.joints_after[i];
   for (Eigen::Index g = 0; g < r.genome.size(); ++g) out << ',' << r.genome[g];
+  // Empty where the engine was not asked (the primary found no success).
+  for (const auto& name : cross) {
+    const auto it = std::find_if(e.cross_checks.begin(), e.cross_checks.end(),
+                                 [&](const eval::EngineVerdict& v) { return v.engine == name; });
+    if (it == e.cross_checks.end()) {
+      out << ",,";
+    } else {
+      out << ',' << eval::to_string(it->status) << ',' << it->fitness;
+    }
+  }
   out << '\n';
 }
 
@@ -122,6 +137,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
   h5info.gripper_type = scene.hand->description.name;
   h5info.seed = config.seed;
   h5info.config_text = effective;
+  h5info.engine = eval::primary_engine(rc.engine);
+  h5info.cross_engines = eval::cross_check_engines(rc.engine);
   std::vector<pipeline::GraspRecord> dataset;
   // Coverage against a reference set (protocol 11), when one is given.
   std::optional<io::ReferenceSet> reference;
@@ -134,7 +151,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
   std::ofstream grasps(dir / "grasps.csv");
   std::ofstream stats(dir / "stats.csv");
   grasps.precision(9);
-  write_csv_header(grasps, *scene.hand, Eigen::Index(search.prior().genome_size(*scene.hand)));
+  const std::vector<std::string> cross = eval::cross_check_engines(rc.engine);
+  write_csv_header(grasps, *scene.hand, Eigen::Index(search.prior().genome_size(*scene.hand)), cross);
   stats << "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
            "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
            "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
@@ -164,7 +182,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
   std::signal(SIGTERM, on_signal);
   const auto observer = [&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> records) {
     const auto io0 = std::chrono::steady_clock::now();
-    for (const auto& r : records) write_csv_row(grasps, r, *scene.object);
+    for (const auto& r : records) write_csv_row(grasps, r, *scene.object, cross);
     grasps.flush();
     // The HDF5 file is rewritten whole and renamed into place, on io::RewriteSchedule's terms
     // (every generation while small, then when it has grown by a quarter, and at the end), so its
@@ -295,7 +313,32 @@ struct EvaluateOptions {
   io::RunConfig scene;  // finder_box, contact_normals, contact_points for --genomes
   std::string physics = "default";  // eval::apply_physics_preset
   std::string engine = "bullet";    // eval::make_evaluator
+  /// A run configuration whose protocol, engine and mujoco settings the evaluation takes (a run's
+  /// config.yaml repeats its physics); --physics and --engine given on the command line win.
+  std::string config;
+  bool physics_given = false, engine_given = false;
+  std::string write_mjcf;  // --engine mujoco: write the generated MJCF model here
 };
+
+/// The evaluator `evaluate` uses, and its protocol (the options above, or --config's).
+std::shared_ptr<const eval::Evaluator> evaluate_engine(const EvaluateOptions& o, const Scene& scene,
+                                                       eval::BulletOptions& physics) {
+  io::RunConfig rc;
+  if (!o.config.empty()) rc = io::load_run_config(o.config);
+  physics = rc.physics;
+  if (o.config.empty() || o.physics_given) eval::apply_physics_preset(physics, o.physics);
+  physics.seed = o.seed;
+  const std::string engine = o.config.empty() || o.engine_given ? o.engine : rc.engine;
+  auto evaluator = eval::make_evaluator(engine, scene.hand, scene.object, physics, rc.mujoco);
+  if (!o.write_mjcf.empty()) {
+    const auto* mujoco = dynamic_cast<const eval::MujocoEvaluator*>(evaluator.get());
+    QDGRASP_THROW_UNLESS(mujoco != nullptr, "--write-mjcf: the model is MuJoCo's; give --engine mujoco");
+    std::ofstream f(o.write_mjcf);
+    f << mujoco->mjcf();
+    QDGRASP_THROW_UNLESS(f.good(), "--write-mjcf: cannot write '", o.write_mjcf, "'");
+  }
+  return evaluator;
+}
 
 int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
   QDGRASP_THROW_UNLESS(!o.out.empty(), "--out: the batch form (--poses / --genomes) writes a table, give its path");
@@ -314,9 +357,7 @@ int evaluate_batch(const EvaluateOptions& o, const Scene& scene) {
   requests.reserve(inputs.size());
   for (std::size_t i = 0; i < inputs.size(); ++i) requests.push_back({inputs[i].grasp, i});
   eval::BulletOptions physics;
-  eval::apply_physics_preset(physics, o.physics);
-  physics.seed = o.seed;
-  const auto evaluator_ptr = eval::make_evaluator(o.engine, scene.hand, scene.object, physics);
+  const auto evaluator_ptr = evaluate_engine(o, scene, physics);
   const eval::Evaluator& evaluator = *evaluator_ptr;
   const unsigned threads = o.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : o.threads;
   const auto start = std::chrono::steady_clock::now();
@@ -389,8 +430,7 @@ int evaluate(const EvaluateOptions& o) {
                        " values");
   for (std::size_t i = 0; i < o.init_joints.size(); ++i) grasp.initial_joints.push_back({genes[i].q_index, o.init_joints[i]});
   eval::BulletOptions physics;
-  eval::apply_physics_preset(physics, o.physics);
-  const auto evaluator = eval::make_evaluator(o.engine, scene.hand, scene.object, physics);
+  const auto evaluator = evaluate_engine(o, scene, physics);
   const eval::EvaluationResult r = evaluator->evaluate({grasp, 0});
   if (!o.trace.empty()) {
     if (const auto* bullet = dynamic_cast<const eval::BulletEvaluator*>(evaluator.get())) {
@@ -532,7 +572,7 @@ int main(int argc, char** argv) {
   std::string physics_preset = "default";
   auto* o_physics = run_cmd->add_option("--physics", physics_preset, "physics preset: default (the paper's protocol) or fast (docs/evaluator.md)")
       ->check(CLI::IsMember(eval::physics_preset_names()))->capture_default_str();
-  auto* o_engine = run_cmd->add_option("--engine", rc.engine, "physics engine: bullet (the paper's) or mujoco (docs/evaluator.md)")
+  auto* o_engine = run_cmd->add_option("--engine", rc.engine, "physics engine: bullet (the paper's), mujoco, or both (Bullet steers, MuJoCo cross-checks each success; docs/evaluator.md)")
       ->check(CLI::IsMember(eval::engine_names()))->capture_default_str();
   auto* o_record = run_cmd->add_flag("--evaluations", rc.record_evaluations,
                                      "also write evaluations.csv: every evaluation, valid or not (qdgrasp_bench_eval --from-run)");
@@ -572,11 +612,14 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--frame", eo.frame, "frame of --pose")->check(CLI::IsMember({"mesh", "com"}))->capture_default_str();
   eval_cmd->add_option("--synergy", eo.synergy, "synergy index")->capture_default_str();
   eval_cmd->add_option("--init-joints", eo.init_joints, "start values of the gene joints (Barrett spread)");
-  eval_cmd->add_option("--physics", eo.physics, "physics preset: default (the paper's protocol) or fast")
+  auto* o_eval_physics = eval_cmd->add_option("--physics", eo.physics, "physics preset: default (the paper's protocol) or fast")
       ->check(CLI::IsMember(eval::physics_preset_names()))->capture_default_str();
   eval_cmd->add_flag("--json", eo.json, "one JSON line");
-  eval_cmd->add_option("--engine", eo.engine, "physics engine: bullet or mujoco")
+  auto* o_eval_engine = eval_cmd->add_option("--engine", eo.engine, "physics engine: bullet, mujoco, or both (Bullet, successes cross-checked by MuJoCo)")
       ->check(CLI::IsMember(eval::engine_names()))->capture_default_str();
+  eval_cmd->add_option("--write-mjcf", eo.write_mjcf, "--engine mujoco: also write the generated MJCF model (for MuJoCo's own tools)");
+  eval_cmd->add_option("--config", eo.config, "take the protocol, engine and mujoco settings from this run configuration (YAML)")
+      ->check(CLI::ExistingFile);
   eval_cmd->add_option("--trace", eo.trace, "single pose: write the state after every Bullet step to this CSV");
 
   std::string list_assets = "../shared/assets";
@@ -621,7 +664,11 @@ int main(int argc, char** argv) {
       }
       return run(rc, out_dir);
     }
-    if (*eval_cmd) return evaluate(eo);
+    if (*eval_cmd) {
+      eo.engine_given = o_eval_engine->count() > 0;
+      eo.physics_given = o_eval_physics->count() > 0;
+      return evaluate(eo);
+    }
     if (*list_cmd) return list(list_assets);
     if (*cov_cmd) return coverage(cov_run, cov_reference, cov_frame);
     if (*ref_cmd) return reference(ref_out, ref_runs, ref_frame);

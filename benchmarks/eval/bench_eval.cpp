@@ -20,7 +20,8 @@
 #include <sstream>
 
 #include "../common/bench_support.hpp"
-#include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/eval/engines.hpp"
+#include "qdgrasp/io/run_config.hpp"
 #include "qdgrasp/io/evaluation_table.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
@@ -144,7 +145,7 @@ int main(int argc, char** argv) {
   int dr_trials = 0;
   std::string poses_file, from_run;
   bool no_free_closing = false;
-  std::string physics = "default", write_results, compare;
+  std::string physics = "default", write_results, compare, engine = "bullet", config;
   int solver_iterations = 0, closing_steps = 0, steps_per_target = 0, closing_still_steps = 0;
   double time_step = 0.0, closing_still_velocity = -1.0, shift = 0.0;
   app.add_option("--assets", assets, "assets folder")->capture_default_str();
@@ -161,6 +162,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory)->excludes(o_poses);
   app.add_flag("--no-free-closing", no_free_closing, "simulate every closing (BulletOptions::skip_free_closing off)");
   app.add_option("--physics", physics, "physics preset (default, fast)")->capture_default_str();
+  app.add_option("--engine", engine, "physics engine: bullet or mujoco")->check(CLI::IsMember(eval::engine_names()))
+      ->capture_default_str();
+  app.add_option("--config", config, "a run configuration whose mujoco: settings the MuJoCo engine takes")->check(CLI::ExistingFile);
   app.add_option("--solver-iterations", solver_iterations, "override the preset's solver iterations");
   app.add_option("--time-step", time_step, "override the preset's time step (s)");
   app.add_option("--closing-steps", closing_steps, "override the preset's closing steps");
@@ -190,7 +194,9 @@ int main(int argc, char** argv) {
     if (steps_per_target > 0) options.steps_per_target = steps_per_target;
     if (closing_still_velocity >= 0) options.closing_still_velocity = closing_still_velocity;
     if (closing_still_steps > 0) options.closing_still_steps = closing_still_steps;
-    const eval::BulletEvaluator evaluator(hand, object, options);
+    const eval::MujocoSettings mujoco = config.empty() ? eval::MujocoSettings{} : io::load_run_config(config).mujoco;
+    const auto evaluator_ptr = eval::make_evaluator(engine, hand, object, options, mujoco);
+    const eval::Evaluator& evaluator = *evaluator_ptr;
 
     // The workload first (not timed), then the timed pipeline: map (genomes only), evaluate.
     if (!from_run.empty()) poses_file = (std::filesystem::path(from_run) / "evaluations.csv").string();
@@ -267,11 +273,11 @@ int main(int argc, char** argv) {
       return std::string(buf);
     };
     std::vector<char> extra_buf(4096);
-    std::snprintf(extra_buf.data(), extra_buf.size(), "\"workload\": \"%s\", \"physics\": {\"preset\": \"%s\", \"time_step\": %.6g, "
+    std::snprintf(extra_buf.data(), extra_buf.size(), "\"engine\": \"%s\", \"workload\": \"%s\", \"physics\": {\"preset\": \"%s\", \"time_step\": %.6g, "
                 "\"solver_iterations\": %d, \"closing_steps\": %d, \"closing_still_velocity\": %g, \"steps_per_target\": %d}, \"skip_free_closing\": %s, \"classes\": {\"overlap\": %s, \"no_contact\": %s, \"grasped\": %s}, "
                 "\"shares_by_phase\": {\"prior\": %.3f, \"precheck\": %.3f, \"closing\": %.3f, \"shaking\": %.3f, "
                 "\"other\": %.3f}",
-                workload.c_str(), options.physics.c_str(), options.time_step, options.solver_iterations,
+                engine.c_str(), workload.c_str(), options.physics.c_str(), options.time_step, options.solver_iterations,
                 options.closing_steps, options.closing_still_velocity, options.steps_per_target, no_free_closing ? "false" : "true", per_class(eval::Status::Overlap).c_str(), per_class(eval::Status::NoContact).c_str(),
                 per_class(eval::Status::Grasped).c_str(), prior_seconds / thread_seconds, precheck / thread_seconds,
                 closing / thread_seconds, shaking / thread_seconds,

@@ -146,10 +146,26 @@ void write_acronym(const std::filesystem::path& file, std::span<const pipeline::
     H5::Group qualities = grasps.createGroup("qualities");
     H5::Group flex = qualities.createGroup("flex");
     write_array(flex, "object_in_gripper", {n}, labels, H5::PredType::NATIVE_INT64);
-    H5::Group bullet = qualities.createGroup("bullet");
-    write_array(bullet, "object_in_gripper", {n}, labels, H5::PredType::NATIVE_INT64);
-    write_array(bullet, "fitness", {n}, fitness, H5::PredType::NATIVE_DOUBLE);
-    write_array(bullet, "robustness", {n}, robustness, H5::PredType::NATIVE_DOUBLE);
+    H5::Group primary = qualities.createGroup(info.engine);
+    write_array(primary, "object_in_gripper", {n}, labels, H5::PredType::NATIVE_INT64);
+    write_array(primary, "fitness", {n}, fitness, H5::PredType::NATIVE_DOUBLE);
+    write_array(primary, "robustness", {n}, robustness, H5::PredType::NATIVE_DOUBLE);
+    // Cross-checks (`--engine both`): the other engine's verdict on each success of the primary;
+    // label -1 and fitness NaN where it was not asked (the primary found no success).
+    for (std::size_t e = 0; e < info.cross_engines.size(); ++e) {
+      std::vector<std::int64_t> other_labels;
+      std::vector<double> other_fitness;
+      for (const auto& r : records) {
+        const auto it = std::find_if(r.result.cross_checks.begin(), r.result.cross_checks.end(),
+                                     [&](const eval::EngineVerdict& v) { return v.engine == info.cross_engines[e]; });
+        const bool asked = it != r.result.cross_checks.end();
+        other_labels.push_back(asked ? (it->success ? 1 : 0) : -1);
+        other_fitness.push_back(asked ? double(it->fitness) : std::numeric_limits<double>::quiet_NaN());
+      }
+      H5::Group other = qualities.createGroup(info.cross_engines[e]);
+      write_array(other, "object_in_gripper", {n}, other_labels, H5::PredType::NATIVE_INT64);
+      write_array(other, "fitness", {n}, other_fitness, H5::PredType::NATIVE_DOUBLE);
+    }
     write_strings(grasps, "joint_names", joint_names);
     write_array(grasps, "configurations", {n, nj}, configurations, H5::PredType::NATIVE_DOUBLE);
     write_array(grasps, "pregrasp_configurations", {n, nj}, pregrasp, H5::PredType::NATIVE_DOUBLE);

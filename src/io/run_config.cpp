@@ -284,7 +284,7 @@ void RunConfig::validate() const {
   {
     const auto& names = eval::engine_names();
     QDGRASP_THROW_UNLESS(std::find(names.begin(), names.end(), engine) != names.end(),
-                         "engine: must be bullet or mujoco, got '", engine, "'");
+                         "engine: must be bullet, mujoco or both, got '", engine, "'");
   }
   mujoco.validate();
   QDGRASP_THROW_UNLESS(!hand.empty(), "hand: must not be empty");

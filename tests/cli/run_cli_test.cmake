@@ -218,6 +218,36 @@ if(TIMEOUT)
   message(STATUS "interrupted run kept ${kept} grasps in valid files")
 endif()
 
+# --engine both: Bullet steers (the same grasps as run a), MuJoCo's verdict on every success in two
+# more columns and in grasps/qualities/mujoco (skipped in a build without MuJoCo).
+execute_process(COMMAND ${QDGRASP} run --hand builtin:parallel --object builtin:box --method contact_me_scs
+                        --budget 40 --batch 20 --threads 2 --seed 3 --out ${WORK}/both --engine both
+                RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+if(NOT rc EQUAL 0 AND "${stderr}" MATCHES "built without MuJoCo")
+  message(STATUS "qdgrasp was built without MuJoCo: --engine both skipped")
+elseif(NOT rc EQUAL 0)
+  message(FATAL_ERROR "qdgrasp run --engine both failed (${rc}):\n${stdout}\n${stderr}")
+elseif(PYTHON)
+  execute_process(COMMAND ${PYTHON} -c "
+import csv, h5py, numpy as np
+a = list(csv.reader(open('${WORK}/a/grasps.csv'))); b = list(csv.reader(open('${WORK}/both/grasps.csv')))
+assert b[0][-2:] == ['mujoco_status', 'mujoco_fitness'], b[0][-2:]
+assert [r[:-2] for r in b] == a, 'the primary engine steers: same rows as the Bullet run'
+h = b[0]; ok = h.index('success')
+for r in b[1:]:
+    assert (r[-2] != '') == (r[ok] == '1'), r
+    assert r[-2] in ('', 'grasped', 'no_contact', 'physics_failure'), r[-2]
+f = h5py.File('${WORK}/both/grasps.h5')
+m = np.array(f['grasps/qualities/mujoco/object_in_gripper']); s = np.array(f['grasps/qualities/bullet/object_in_gripper'])
+assert ((m == -1) == (s == 0)).all() and ((m == 0) | (m == 1) | (m == -1)).all()
+print(int((m == 1).sum()), 'of', int((s == 1).sum()), 'successes also hold in MuJoCo')
+" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "--engine both: check failed:\n${out}\n${err}")
+  endif()
+  message(STATUS "--engine both: ${out}")
+endif()
+
 function(expect_failure pattern)
   execute_process(COMMAND ${QDGRASP} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
   if(rc EQUAL 0)
@@ -234,5 +264,6 @@ expect_failure("pose" evaluate --pose 0 0 0.5)
 expect_failure("frame" evaluate --pose 0 0 0.5 0 0 0 1 --frame world)
 expect_failure("unknown key 'sigmaa'" run --config ${WORK}/bad.yaml --out ${WORK}/c)
 expect_failure("format" export --run ${WORK}/a --format pdf)
+expect_failure("engine" run --engine physx --out ${WORK}/c)
 expect_failure("run" coverage --run ${WORK}/does_not_exist --reference ${WORK}/ref.csv)
 message(STATUS "qdgrasp end-to-end: ${dataset} grasps, identical with 1 and 2 threads")

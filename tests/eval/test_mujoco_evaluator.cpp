@@ -154,7 +154,7 @@ TEST_CASE("MuJoCo: outcomes do not depend on the thread count or the order", "[e
 }
 
 TEST_CASE("Engines by name: the factory, the settings' errors", "[eval][mujoco]") {
-  CHECK(eval::engine_names() == std::vector<std::string>{"bullet", "mujoco"});
+  CHECK(eval::engine_names() == std::vector<std::string>{"bullet", "mujoco", "both"});
   CHECK(eval::engine_available("bullet"));
   CHECK_FALSE(eval::engine_available("physx"));
   CHECK_THROWS_WITH(eval::make_evaluator("physx", builtin_parallel(), builtin("box"), {}), Catch::Contains("physx"));

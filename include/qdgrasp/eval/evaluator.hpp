@@ -74,6 +74,14 @@ struct PhaseTimes {
   double total = 0.0;
 };
 
+/// Another engine's verdict on the same grasp (eval::CrossCheckEvaluator, `--engine both`).
+struct EngineVerdict {
+  std::string engine;  // "mujoco", ...
+  Status status = Status::InvalidPose;
+  bool success = false;
+  int fitness = 0;
+};
+
 struct EvaluationResult {
   Status status = Status::InvalidPose;
   bool is_valid = false;   // not InvalidPose and not Overlap (protocol 8.3)
@@ -107,6 +115,9 @@ struct EvaluationResult {
   }
   std::string message;  // why, for InvalidPose (the prior's reason) and PhysicsFailure
   PhaseTimes time;
+  /// The same grasp judged by other engines, one entry each, when a CrossCheckEvaluator's primary
+  /// engine found a success (what the search is steered by stays the primary's verdict above).
+  std::vector<EngineVerdict> cross_checks;
 };
 
 struct EvaluationRequest {

@@ -34,6 +34,10 @@ struct AcronymInfo {
   std::string gripper_type;  // e.g. "panda_2f"
   std::uint64_t seed = 0;
   std::string config_text;   // the effective run configuration (YAML)
+  /// The engine of the labels (grasps/qualities/<engine>/), and the engines that cross-checked
+  /// the successes (grasps/qualities/<name>/: label -1 where the grasp was not cross-checked).
+  std::string engine = "bullet";
+  std::vector<std::string> cross_engines;
 };
 
 /// Rotation from the gripper's base frame to the exported gripper frame (see above).

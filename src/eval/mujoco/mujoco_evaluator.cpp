@@ -182,7 +182,9 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
   auto& x = w.x;
   x << "<mujoco model=\"qdgrasp " << xml_escape(g.description.name) << "\">\n";
   x << "<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
-  x << "<size njmax=\"6000\" nconmax=\"1500\"/>\n";
+  // Buffers for the contacts and constraint rows of a grasp (a full buffer is a PhysicsFailure
+  // with its reason, never silent).
+  x << "<size njmax=\"2000\" nconmax=\"500\"/>\n";
   x << "<option timestep=\"" << opt.time_step << "\" gravity=\"";
   w.vec(opt.gravity);
   x << "\" integrator=\"Euler\" cone=\"" << set.cone << "\" solver=\"" << (set.solver == "newton" ? "Newton" : set.solver == "cg" ? "CG" : "PGS")
@@ -457,7 +459,17 @@ struct MujocoEvaluator::Workspace {
 
   void reset(const Isometry3& base_pose, const Eigen::VectorXd& q, const Isometry3& object_pose, double rolling,
              double spinning) {
-    mj_resetData(m, d);
+    // The state a step reads, back to the model's reference (what mj_resetData does for it, but
+    // without clearing the whole arena: that memset was half of an evaluation's time).
+    d->time = 0;
+    mju_copy(d->qpos, m->qpos0, m->nq);
+    mju_zero(d->qvel, m->nv);
+    mju_zero(d->qacc_warmstart, m->nv);
+    mju_zero(d->qfrc_applied, m->nv);
+    mju_zero(d->xfrc_applied, 6 * m->nbody);
+    if (m->na > 0) mju_zero(d->act, m->na);
+    if (m->nu > 0) mju_zero(d->ctrl, m->nu);
+    std::memset(d->warning, 0, sizeof d->warning);
     base = base_pose;
     for (std::size_t i = 0; i < scene.hand_qpos.size(); ++i) {
       if (scene.hand_qpos[i] >= 0) d->qpos[scene.hand_qpos[i]] = q[Eigen::Index(i)];
@@ -504,6 +516,7 @@ struct MujocoEvaluator::Workspace {
       const Contacts c = contacts();
       r.hand_points = c.hand_points;
       r.finger_points = c.finger_points;
+      r.points = point_list();
       t.trace->push_back(std::move(r));
     }
     const std::string problem = state_problem();
@@ -541,6 +554,31 @@ struct MujocoEvaluator::Workspace {
         ++out.finger_points;
       }
       if (c.dist < 0) out.penetrating = true;
+    }
+    return out;
+  }
+  /// StepRecord::points: every hand-object contact, "body distance nx ny nz px py pz force" (normal
+  /// from the object to the hand, point and normal in the COM frame, the normal force of the last
+  /// solve in N), in MuJoCo's contact order.
+  [[nodiscard]] std::string point_list() const {
+    std::string out;
+    char buf[320];
+    for (int i = 0; i < d->ncon; ++i) {
+      const mjContact& c = d->contact[i];
+      const int b1 = m->geom_bodyid[c.geom1], b2 = m->geom_bodyid[c.geom2];
+      const bool hand_second = b1 == scene.object_body;
+      const int hand = hand_second ? b2 : b2 == scene.object_body ? b1 : -1;
+      if (hand < 0) continue;
+      // MuJoCo's frame[0..2] points from geom1 to geom2.
+      Vector3 n(c.frame[0], c.frame[1], c.frame[2]);
+      if (!hand_second) n = -n;
+      n = base.rotation() * n;
+      const Vector3 p = base * Vector3(c.pos[0], c.pos[1], c.pos[2]);
+      mjtNum f[6];
+      mj_contactForce(m, d, i, f);
+      std::snprintf(buf, sizeof buf, "%s%s %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g", out.empty() ? "" : ";",
+                    mj_id2name(m, mjOBJ_BODY, hand), c.dist, n.x(), n.y(), n.z(), p.x(), p.y(), p.z(), f[0]);
+      out += buf;
     }
     return out;
   }
