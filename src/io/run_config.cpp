@@ -102,6 +102,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"mujoco", "solref_timeconst"}, mj.solref_timeconst);
   f(Path{"mujoco", "solref_dampratio"}, mj.solref_dampratio);
   f(Path{"mujoco", "impratio"}, mj.impratio);
+  f(Path{"mujoco", "friction_scale"}, mj.friction_scale);
   f(Path{"mujoco", "solimp"}, mj.solimp_dmin, mj.solimp_dmax);
   f(Path{"mujoco", "solimp_width"}, mj.solimp_width);
   auto& dr = p.domain_randomisation;

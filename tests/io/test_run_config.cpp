@@ -19,6 +19,10 @@ TEST_CASE("A run configuration round-trips through YAML with every key", "[io][c
   c.physics.shakes.resize(1);
   c.physics.domain_randomisation.trials = 100;
   c.physics.domain_randomisation.rolling_friction_max = 0.05;
+  c.engine = "both";
+  c.mujoco.solver = "cg";
+  c.mujoco.friction_scale = 2.0;
+  c.mujoco.solimp_dmin = 0.95;
   const auto file = dir.write("run.yaml", io::run_config_yaml(c));
   const io::RunConfig back = io::load_run_config(file);
   CHECK(back.hand == "allegro");
@@ -33,6 +37,10 @@ TEST_CASE("A run configuration round-trips through YAML with every key", "[io][c
   CHECK(back.physics.shakes[0].name == "translation");
   CHECK(back.physics.domain_randomisation.trials == 100);
   CHECK(back.physics.domain_randomisation.rolling_friction_max == 0.05);
+  CHECK(back.engine == "both");
+  CHECK(back.mujoco.solver == "cg");
+  CHECK(back.mujoco.friction_scale == 2.0);
+  CHECK(back.mujoco.solimp_dmin == 0.95);
   CHECK(io::run_config_yaml(back) == io::run_config_yaml(c));
 }
 
@@ -83,4 +91,8 @@ TEST_CASE("Bad configuration files are errors naming the file and the key", "[io
   fails("protocol:\n  shakes:\n    - {name: x, amplitud: 0.1}\n", "amplitud");
   fails("[1, 2]\n", "map");
   fails("budget: [\n", "bad.yaml");
+  fails("engine: physx\n", "engine");
+  fails("mujoco:\n  cone: round\n", "mujoco.cone");
+  fails("mujoco:\n  friction_scale: 0\n", "mujoco.friction_scale");
+  fails("mujoco:\n  condim: 5\n", "mujoco.condim");
 }

@@ -49,6 +49,11 @@ struct MujocoSettings {
   int iterations = 100;            // constraint solver iterations
   double tolerance = 1e-8;         // solver tolerance
   int noslip_iterations = 0;       // MuJoCo's noslip post-solve (0 = off)
+  /// Scales the sliding friction of every hand-object contact (the protocol's combined
+  /// coefficient times this): a calibration between the engines' friction models, measured in
+  /// docs/evaluator.md (MuJoCo's soft, elliptic friction holds less than Bullet's per-point
+  /// friction rows at the same coefficient).
+  double friction_scale = 1.0;
   /// MuJoCo's impratio: how much harder friction is than the normal force (elliptic cones): a
   /// soft friction creeps under a steady load, which a squeezed object does not do in Bullet.
   double impratio = 100.0;

@@ -235,7 +235,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     w.inertial(Isometry3::Identity(), o.mass, box_inertia(parts, Isometry3::Identity(), o.mass, 2.0 * kUrdfMargin));
     for (std::size_t i = 0; i < o.collision_parts.size(); ++i) {
       x << "<geom type=\"mesh\" mesh=\"object/" << i << "\" contype=\"2\" conaffinity=\"1\" condim=\"" << set.condim
-        << "\" friction=\"" << opt.lateral_friction * kHandLateralFriction << ' '
+        << "\" friction=\"" << set.friction_scale * opt.lateral_friction * kHandLateralFriction << ' '
         << opt.spinning_friction * kHandLateralFriction << ' ' << opt.rolling_friction * kHandLateralFriction
         << "\" margin=\"" << set.hull_margin + set.touch_distance << "\" gap=\"" << set.touch_distance << '"'
         << common.str() << "/>\n";
@@ -480,7 +480,7 @@ struct MujocoEvaluator::Workspace {
     for (int k = 0; k < 3; ++k) oq[k] = in_hand.translation()[k];
     oq[3] = rq.w(), oq[4] = rq.x(), oq[5] = rq.y(), oq[6] = rq.z();
     for (const int gi : scene.object_geoms) {
-      m->geom_friction[3 * gi + 0] = scene.options.lateral_friction * kHandLateralFriction;
+      m->geom_friction[3 * gi + 0] = scene.settings.friction_scale * scene.options.lateral_friction * kHandLateralFriction;
       m->geom_friction[3 * gi + 1] = spinning * kHandLateralFriction;
       m->geom_friction[3 * gi + 2] = rolling * kHandLateralFriction;
     }
@@ -669,28 +669,6 @@ void run_trial(MujocoEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& 
 }
 
 }  // namespace
-
-void MujocoSettings::validate() const {
-  QDGRASP_THROW_UNLESS(solver == "newton" || solver == "cg" || solver == "pgs", "mujoco.solver must be newton, cg or pgs, got '",
-                       solver, "'");
-  QDGRASP_THROW_UNLESS(cone == "elliptic" || cone == "pyramidal", "mujoco.cone must be elliptic or pyramidal, got '", cone, "'");
-  QDGRASP_THROW_UNLESS(iterations > 0, "mujoco.iterations must be > 0, got ", iterations);
-  QDGRASP_THROW_UNLESS(std::isfinite(tolerance) && tolerance >= 0.0, "mujoco.tolerance must be >= 0, got ", tolerance);
-  QDGRASP_THROW_UNLESS(noslip_iterations >= 0, "mujoco.noslip_iterations must be >= 0, got ", noslip_iterations);
-  QDGRASP_THROW_UNLESS(std::isfinite(impratio) && impratio >= 1.0, "mujoco.impratio must be >= 1, got ", impratio);
-  QDGRASP_THROW_UNLESS(condim == 3 || condim == 4 || condim == 6, "mujoco.condim must be 3, 4 or 6, got ", condim);
-  QDGRASP_THROW_UNLESS(std::isfinite(hull_margin) && hull_margin >= 0.0, "mujoco.hull_margin must be >= 0, got ",
-                       hull_margin);
-  QDGRASP_THROW_UNLESS(std::isfinite(touch_distance) && touch_distance >= 0.0, "mujoco.touch_distance must be >= 0, got ",
-                       touch_distance);
-  QDGRASP_THROW_UNLESS(std::isfinite(solref_timeconst) && solref_timeconst >= 0.0,
-                       "mujoco.solref_timeconst must be >= 0, got ", solref_timeconst);
-  QDGRASP_THROW_UNLESS(std::isfinite(solref_dampratio) && solref_dampratio > 0.0,
-                       "mujoco.solref_dampratio must be > 0, got ", solref_dampratio);
-  QDGRASP_THROW_UNLESS(solimp_dmin > 0.0 && solimp_dmin < 1.0 && solimp_dmax > 0.0 && solimp_dmax < 1.0 && solimp_width > 0.0,
-                       "mujoco.solimp must have dmin, dmax in (0, 1) and width > 0, got ", solimp_dmin, ", ", solimp_dmax,
-                       ", ", solimp_width);
-}
 
 bool mujoco_available() noexcept { return true; }
 std::string mujoco_version() { return mj_versionString(); }

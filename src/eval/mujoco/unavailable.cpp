@@ -8,7 +8,6 @@ namespace qdgrasp::eval {
 struct MujocoEvaluator::Scene {};
 struct MujocoEvaluator::Workspace {};
 
-void MujocoSettings::validate() const {}
 bool mujoco_available() noexcept { return false; }
 std::string mujoco_version() { return {}; }
 
