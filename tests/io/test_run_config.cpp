@@ -21,7 +21,7 @@ TEST_CASE("A run configuration round-trips through YAML with every key", "[io][c
   c.physics.domain_randomisation.rolling_friction_max = 0.05;
   c.engine = "both";
   c.mujoco.solver = "cg";
-  c.mujoco.friction_scale = 2.0;
+  c.mujoco.friction_scale = 1.5;
   c.mujoco.solimp_dmin = 0.95;
   const auto file = dir.write("run.yaml", io::run_config_yaml(c));
   const io::RunConfig back = io::load_run_config(file);
@@ -39,7 +39,7 @@ TEST_CASE("A run configuration round-trips through YAML with every key", "[io][c
   CHECK(back.physics.domain_randomisation.rolling_friction_max == 0.05);
   CHECK(back.engine == "both");
   CHECK(back.mujoco.solver == "cg");
-  CHECK(back.mujoco.friction_scale == 2.0);
+  CHECK(back.mujoco.friction_scale == 1.5);
   CHECK(back.mujoco.solimp_dmin == 0.95);
   CHECK(io::run_config_yaml(back) == io::run_config_yaml(c));
 }

@@ -50,10 +50,12 @@ struct MujocoSettings {
   double tolerance = 1e-8;         // solver tolerance
   int noslip_iterations = 0;       // MuJoCo's noslip post-solve (0 = off)
   /// Scales the sliding friction of every hand-object contact (the protocol's combined
-  /// coefficient times this): a calibration between the engines' friction models, measured in
-  /// docs/evaluator.md (MuJoCo's soft, elliptic friction holds less than Bullet's per-point
-  /// friction rows at the same coefficient).
-  double friction_scale = 1.0;
+  /// coefficient times this): a calibration between the engines' friction models. MuJoCo's
+  /// elliptic friction on one MPR point per geom pair holds less than Bullet's friction rows on
+  /// up to four manifold points at the same coefficient; 1.5 brought the engines closest on every
+  /// evaluation of real Panda, Allegro and Barrett runs (docs/evaluator.md); 1 keeps the
+  /// protocol's value.
+  double friction_scale = 1.5;
   /// MuJoCo's impratio: how much harder friction is than the normal force (elliptic cones): a
   /// soft friction creeps under a steady load, which a squeezed object does not do in Bullet.
   double impratio = 100.0;
