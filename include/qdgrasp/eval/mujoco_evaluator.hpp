@@ -64,8 +64,11 @@ struct MujocoSettings {
   /// outcome class and cost 30% more time.
   bool multiccd = false;
   /// Contact dimensionality: 3 sliding friction only, 4 + torsional (Bullet's spinning friction),
-  /// 6 + rolling.
-  int condim = 4;
+  /// 6 + rolling (Bullet's rolling friction, 0.01 x 0.5). 6: with one contact point per geom pair,
+  /// rolling friction is what resists an object turning between two pads, which Bullet's
+  /// multi-point manifolds resist (Panda / banana: the rotation shake kept 362 of 428 grasps
+  /// Bullet rates robust, against 173 with 4); about 1.5x the cost of a step with 4.
+  int condim = 6;
   double hull_margin = 0.001;      // m: the skin of every convex hull (pybullet's URDF collision margin)
   double touch_distance = 0.0002;  // m: contact points are reported this much beyond contact
   /// Contact softness: MuJoCo's solref time constant, s (0 = two time steps, the stiffest MuJoCo
