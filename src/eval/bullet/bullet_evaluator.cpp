@@ -28,6 +28,7 @@
 #include "free_closing.hpp"
 #include "../hand_parts.hpp"
 #include "../protocol.hpp"
+#include "../workspace_pool.hpp"
 
 namespace qdgrasp::eval {
 
@@ -146,8 +147,7 @@ struct BulletEvaluator::Scene {
   std::vector<int> actuated_link;  // Bullet link of each actuated joint of the description
   std::vector<std::vector<double>> closing_targets;  // per synergy (detail::closing_targets)
 
-  std::mutex pool_mutex;
-  std::vector<std::unique_ptr<Workspace>> pool;
+  detail::WorkspacePool<Workspace> pool;
 
   /// Per synergy, the free closing (BulletOptions::skip_free_closing), recorded on first use;
   /// nullopt inside = not usable for this hand or synergy.
@@ -651,38 +651,17 @@ Eigen::VectorXd BulletEvaluator::Workspace::joints() const {
 }
 
 std::unique_ptr<BulletEvaluator::Workspace> BulletEvaluator::Scene::acquire() {
-  {
-    const std::lock_guard lock(pool_mutex);
-    if (!pool.empty()) {
-      auto w = std::move(pool.back());
-      pool.pop_back();
-      return w;
-    }
-  }
-  return std::make_unique<Workspace>(*this);
+  return pool.acquire([this] { return std::make_unique<Workspace>(*this); });
 }
 
-void BulletEvaluator::Scene::release(std::unique_ptr<Workspace> w) {
-  const std::lock_guard lock(pool_mutex);
-  pool.push_back(std::move(w));
-}
+void BulletEvaluator::Scene::release(std::unique_ptr<Workspace> w) { pool.release(std::move(w)); }
 
 // ------------------------------------------------------------------------------------------
 // The evaluation procedure.
 
 namespace {
 
-/// Returns a workspace to the pool on every path out of an evaluation.
-struct Lease {
-  BulletEvaluator::Scene& scene;
-  std::unique_ptr<BulletEvaluator::Workspace> w;
-  explicit Lease(BulletEvaluator::Scene& s) : scene(s), w(s.acquire()) {}
-  ~Lease() { scene.release(std::move(w)); }
-  Lease(const Lease&) = delete;
-  Lease& operator=(const Lease&) = delete;
-  BulletEvaluator::Workspace* operator->() const { return w.get(); }
-  BulletEvaluator::Workspace& operator*() const { return *w; }
-};
+using Lease = detail::Lease<BulletEvaluator::Scene, BulletEvaluator::Workspace>;
 
 
 }  // namespace

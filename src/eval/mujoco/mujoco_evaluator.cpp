@@ -20,6 +20,7 @@
 #include "qdgrasp/eval/collision_check.hpp"
 #include "../hand_parts.hpp"
 #include "../protocol.hpp"
+#include "../workspace_pool.hpp"
 
 namespace qdgrasp::eval {
 
@@ -157,8 +158,7 @@ struct MujocoEvaluator::Scene {
   std::vector<int> hand_qpos;      // hand configuration entry -> qpos address, -1 for none
   std::vector<std::vector<double>> closing_targets;
 
-  std::mutex pool_mutex;
-  std::vector<std::unique_ptr<Workspace>> pool;
+  detail::WorkspacePool<Workspace> pool;
 
   Scene(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o, BulletOptions opt,
         MujocoSettings set);
@@ -628,34 +628,14 @@ struct MujocoEvaluator::Workspace {
 };
 
 std::unique_ptr<MujocoEvaluator::Workspace> MujocoEvaluator::Scene::acquire() {
-  {
-    const std::lock_guard lock(pool_mutex);
-    if (!pool.empty()) {
-      auto w = std::move(pool.back());
-      pool.pop_back();
-      return w;
-    }
-  }
-  return std::make_unique<Workspace>(*this);
+  return pool.acquire([this] { return std::make_unique<Workspace>(*this); });
 }
 
-void MujocoEvaluator::Scene::release(std::unique_ptr<Workspace> w) {
-  const std::lock_guard lock(pool_mutex);
-  pool.push_back(std::move(w));
-}
+void MujocoEvaluator::Scene::release(std::unique_ptr<Workspace> w) { pool.release(std::move(w)); }
 
 namespace {
 
-struct Lease {
-  MujocoEvaluator::Scene& scene;
-  std::unique_ptr<MujocoEvaluator::Workspace> w;
-  explicit Lease(MujocoEvaluator::Scene& s) : scene(s), w(s.acquire()) {}
-  ~Lease() { scene.release(std::move(w)); }
-  Lease(const Lease&) = delete;
-  Lease& operator=(const Lease&) = delete;
-  MujocoEvaluator::Workspace* operator->() const { return w.get(); }
-  MujocoEvaluator::Workspace& operator*() const { return *w; }
-};
+using Lease = detail::Lease<MujocoEvaluator::Scene, MujocoEvaluator::Workspace>;
 
 /// detail::simulate, with an error raised inside MuJoCo turned into a physics failure.
 void run_trial(MujocoEvaluator::Workspace& w, const prior::Grasp& grasp, Trial& t) {
