@@ -15,8 +15,10 @@
 //                                           reporting distance, like pybullet's getContactPoints)
 //   Eigen::VectorXd joints()                the hand's joints, HandModel order
 //   Isometry3 object_pose(), hand_base_pose()  in the COM frame
-// so that the closing, the shakes, the success and fitness rules, and their early exits are the
-// same code whichever engine steps.
+//   void reset(base_pose, q, object_pose, rolling, spinning)   the clean state of one trial
+//   CollisionChecker checker                 the workspace's FCL pre-check
+// so that the overlap pre-check, the closing, the shakes, the success and fitness rules, their
+// early exits and the domain-randomised trials are the same code whichever engine steps.
 #pragma once
 
 #include <chrono>
@@ -26,6 +28,8 @@
 
 #include "qdgrasp/common/rng.hpp"
 #include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/eval/collision_check.hpp"
+#include "hand_parts.hpp"
 
 namespace qdgrasp::eval::detail {
 
@@ -178,6 +182,73 @@ struct DrTrial {
   t.rolling = rng.uniform(dr.rolling_friction_min, dr.rolling_friction_max);
   t.spinning = rng.uniform(dr.spinning_friction_min, dr.spinning_friction_max);
   return t;
+}
+
+/// The start of every evaluation: the request's fields every outcome carries, then the overlap
+/// verdict of the FCL pre-check at the start configuration, before any stepping (protocol 0).
+/// Returns true when the hand overlaps the object (`out` is then complete).
+template <class W>
+bool begin_evaluation(W& w, const gripper::Gripper& gripper, const prior::Grasp& grasp, const BulletOptions& opt,
+                      EvaluationResult& out) {
+  out.base_pose = grasp.base_pose;
+  out.descriptor = grasp.base_pose.translation();
+  out.synergy = grasp.synergy;
+  out.joints_before = start_configuration(gripper, grasp);
+  const auto start = std::chrono::steady_clock::now();
+  const bool overlaps = w.checker.check(grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides;
+  out.time.precheck = seconds_since(start);
+  if (overlaps) {
+    out.status = Status::Overlap;
+    out.joints_after = out.joints_before;
+    return true;
+  }
+  out.is_valid = true;
+  return false;
+}
+
+/// The simulated part of an evaluation (after begin_evaluation found no overlap): the nominal
+/// trial from a clean state (protocol 8.1), then, for a success, the domain-randomised trials
+/// (protocol 9, fixed: each from a clean state with the object's pose perturbed by a proper
+/// rotation and its rolling and spinning friction drawn; the noise stream depends on (seed, id)
+/// only). `run(t)` simulates one trial from the state `w.reset` left.
+template <class W, class Run>
+void simulate_evaluation(W& w, const prior::Grasp& grasp, std::uint64_t id, const BulletOptions& opt, Run&& run,
+                         EvaluationResult& out) {
+  auto start = std::chrono::steady_clock::now();
+  w.reset(grasp.base_pose, out.joints_before, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
+  out.time.setup = seconds_since(start);
+  Trial nominal;
+  run(nominal);
+  out.status = nominal.status;
+  out.touched = nominal.touched;
+  out.success = nominal.success && nominal.status != Status::PhysicsFailure;
+  out.fitness = nominal.status == Status::PhysicsFailure ? 0 : nominal.fitness;
+  out.shakes = std::move(nominal.shakes);
+  out.joints_after = nominal.joints_after.size() > 0 ? nominal.joints_after : w.joints();
+  out.object_during_closing = nominal.closing;
+  out.steps = nominal.steps;
+  out.message = nominal.message;
+  out.time.closing = nominal.closing_time;
+  out.time.shaking = nominal.shaking_time;
+  out.time.stepping = nominal.stepping;
+
+  const DomainRandomisation& dr = opt.domain_randomisation;
+  if (dr.trials <= 0 || !out.success) return;
+  start = std::chrono::steady_clock::now();
+  Rng rng = Rng::stream(opt.seed, "dr", id);
+  for (int k = 0; k < dr.trials; ++k) {
+    const auto [object_pose, rolling, spinning] = draw_dr_trial(rng, dr);
+    ++out.dr_trials;
+    // The pre-check sees the hand in the perturbed object's frame.
+    if (w.checker.check(object_pose.inverse() * grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides) continue;
+    w.reset(grasp.base_pose, out.joints_before, object_pose, rolling, spinning);
+    Trial t;
+    run(t);
+    out.dr_steps += t.steps;
+    out.time.stepping += t.stepping;
+    if (t.status != Status::PhysicsFailure) out.dr_score += t.fitness;
+  }
+  out.time.domain_randomisation = seconds_since(start);
 }
 
 }  // namespace qdgrasp::eval::detail

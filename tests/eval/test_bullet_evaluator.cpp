@@ -21,25 +21,15 @@ using geometry::Vector3;
 
 namespace {
 
+using test::builtin;
+using test::builtin_parallel;
+using test::grasp_at;
 using test::kFingersDown;
 using test::pose;
 
-prior::Grasp grasp_at(const Isometry3& base_pose, int synergy = 0) {
-  prior::Grasp g;
-  g.base_pose = base_pose;
-  g.synergy = synergy;
-  return g;
-}
 
 eval::EvaluationRequest request(const prior::Grasp& g, std::uint64_t id = 0) { return {g, id}; }
 
-std::shared_ptr<const gripper::Gripper> builtin_parallel() {
-  static const auto g = std::make_shared<const gripper::Gripper>(gripper::load_gripper_preset("builtin:parallel"));
-  return g;
-}
-std::shared_ptr<const geometry::ObjectModel> builtin(const std::string& name) {
-  return std::make_shared<const geometry::ObjectModel>(geometry::builtin_object(name));
-}
 
 // A preset hand and a shared object from ../shared/assets (the caller has checked they exist).
 std::shared_ptr<const gripper::Gripper> shared_hand(const std::filesystem::path& assets, const std::string& preset) {

@@ -16,22 +16,13 @@ using geometry::Vector3;
 
 namespace {
 
+using test::builtin;
+using test::builtin_parallel;
+using test::grasp_at;
 using test::kFingersDown;
 using test::pose;
 
-prior::Grasp grasp_at(const Isometry3& base_pose) {
-  prior::Grasp g;
-  g.base_pose = base_pose;
-  return g;
-}
 
-std::shared_ptr<const gripper::Gripper> builtin_parallel() {
-  static const auto g = std::make_shared<const gripper::Gripper>(gripper::load_gripper_preset("builtin:parallel"));
-  return g;
-}
-std::shared_ptr<const geometry::ObjectModel> builtin(const std::string& name) {
-  return std::make_shared<const geometry::ObjectModel>(geometry::builtin_object(name));
-}
 
 // The centred grasp of the 70 mm box from above (as in the Bullet tests).
 const Isometry3 kCentred = pose(Vector3(0, 0, 0.13), kFingersDown);

@@ -112,7 +112,7 @@ class MujocoEvaluator final : public Evaluator {
   [[nodiscard]] const std::string& mjcf() const noexcept;
 
   /// The nominal trial, recording the state after every step (mount, joints, object pose, contact
-  /// point counts; StepRecord::manifolds and ::points stay empty); empty on an overlap.
+  /// points; StepRecord::manifolds stays empty); empty on an overlap.
   [[nodiscard]] std::vector<StepRecord> trace(const prior::Grasp& grasp) const;
 
   struct Scene;

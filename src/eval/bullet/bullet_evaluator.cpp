@@ -886,28 +886,13 @@ const detail::FreeClosing* free_closing(BulletEvaluator::Scene& s, BulletEvaluat
 
 EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::uint64_t id) const {
   const Scene& s = *scene_;
-  const BulletOptions& opt = s.options;
   EvaluationResult out;
-  out.base_pose = grasp.base_pose;
-  out.descriptor = grasp.base_pose.translation();
-  out.synergy = grasp.synergy;
-  out.joints_before = start_configuration(grasp);
-
   Lease w(*scene_);
-  // Overlap: the FCL pre-check at the start configuration, before any stepping (protocol 0).
-  auto start = Clock::now();
-  const bool overlaps = w->checker.check(grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides;
-  out.time.precheck = seconds_since(start);
-  if (overlaps) {
-    out.status = Status::Overlap;
-    out.joints_after = out.joints_before;
-    return out;
-  }
-  out.is_valid = true;
+  if (detail::begin_evaluation(*w, *s.gripper, grasp, s.options, out)) return out;
 
   // A closing that stays clear of the object is the free one (free_closing.hpp): exact.
   if (const detail::FreeClosing* free = free_closing(*scene_, *w, grasp, out.joints_before)) {
-    start = Clock::now();
+    const auto start = Clock::now();
     const bool clear = detail::clear_of_object(*free, w->checker, grasp.base_pose);
     out.time.precheck += seconds_since(start);
     if (clear) {
@@ -918,46 +903,9 @@ EvaluationResult BulletEvaluator::do_evaluate(const prior::Grasp& grasp, std::ui
       return out;
     }
   }
-
-  start = Clock::now();
-  w->reset(grasp.base_pose, out.joints_before, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
-  out.time.setup = seconds_since(start);
-  Trial nominal;
-  detail::simulate(*w, s.gripper->description, opt, s.closing_targets[std::size_t(grasp.synergy)], nominal);
-  out.status = nominal.status;
-  out.touched = nominal.touched;
-  out.success = nominal.success && nominal.status != Status::PhysicsFailure;
-  out.fitness = nominal.status == Status::PhysicsFailure ? 0 : nominal.fitness;
-  out.shakes = std::move(nominal.shakes);
-  out.joints_after = nominal.joints_after.size() > 0 ? nominal.joints_after : w->joints();
-  out.object_during_closing = nominal.closing;
-  out.steps = nominal.steps;
-  out.message = nominal.message;
-  out.time.closing = nominal.closing_time;
-  out.time.shaking = nominal.shaking_time;
-  out.time.stepping = nominal.stepping;
-
-  // Domain randomisation (protocol 9, fixed): only for a successful nominal grasp; each trial
-  // from a clean state with the object's pose perturbed (a proper rotation) and its rolling and
-  // spinning friction drawn; the noise stream depends on (seed, id) only.
-  const DomainRandomisation& dr = opt.domain_randomisation;
-  if (dr.trials > 0 && out.success) {
-    start = Clock::now();
-    Rng rng = Rng::stream(opt.seed, "dr", id);
-    for (int k = 0; k < dr.trials; ++k) {
-      const auto [object_pose, rolling, spinning] = detail::draw_dr_trial(rng, dr);
-      ++out.dr_trials;
-      // The pre-check sees the hand in the perturbed object's frame.
-      if (w->checker.check(object_pose.inverse() * grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides) continue;
-      w->reset(grasp.base_pose, out.joints_before, object_pose, rolling, spinning);
-      Trial t;
-      detail::simulate(*w, s.gripper->description, opt, s.closing_targets[std::size_t(grasp.synergy)], t);
-      out.dr_steps += t.steps;
-      out.time.stepping += t.stepping;
-      if (t.status != Status::PhysicsFailure) out.dr_score += t.fitness;
-    }
-    out.time.domain_randomisation = seconds_since(start);
-  }
+  const auto& targets = s.closing_targets[std::size_t(grasp.synergy)];
+  detail::simulate_evaluation(
+      *w, grasp, id, s.options, [&](Trial& t) { detail::simulate(*w, s.gripper->description, s.options, targets, t); }, out);
   return out;
 }
 

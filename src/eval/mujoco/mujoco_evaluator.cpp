@@ -690,61 +690,11 @@ std::vector<StepRecord> MujocoEvaluator::trace(const prior::Grasp& grasp) const 
 
 EvaluationResult MujocoEvaluator::do_evaluate(const prior::Grasp& grasp, std::uint64_t id) const {
   const Scene& s = *scene_;
-  const BulletOptions& opt = s.options;
   EvaluationResult out;
-  out.base_pose = grasp.base_pose;
-  out.descriptor = grasp.base_pose.translation();
-  out.synergy = grasp.synergy;
-  out.joints_before = detail::start_configuration(*s.gripper, grasp);
-
   Lease w(*scene_);
-  // Overlap: the same FCL pre-check as the Bullet back-end (protocol 0), so the class agrees.
-  auto start = Clock::now();
-  const bool overlaps = w->checker.check(grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides;
-  out.time.precheck = seconds_since(start);
-  if (overlaps) {
-    out.status = Status::Overlap;
-    out.joints_after = out.joints_before;
-    return out;
-  }
-  out.is_valid = true;
-
-  start = Clock::now();
-  w->reset(grasp.base_pose, out.joints_before, Isometry3::Identity(), opt.rolling_friction, opt.spinning_friction);
-  out.time.setup = seconds_since(start);
-  Trial nominal;
-  run_trial(*w, grasp, nominal);
-  out.status = nominal.status;
-  out.touched = nominal.touched;
-  out.success = nominal.success && nominal.status != Status::PhysicsFailure;
-  out.fitness = nominal.status == Status::PhysicsFailure ? 0 : nominal.fitness;
-  out.shakes = std::move(nominal.shakes);
-  out.joints_after = nominal.joints_after.size() > 0 ? nominal.joints_after : w->joints();
-  out.object_during_closing = nominal.closing;
-  out.steps = nominal.steps;
-  out.message = nominal.message;
-  out.time.closing = nominal.closing_time;
-  out.time.shaking = nominal.shaking_time;
-  out.time.stepping = nominal.stepping;
-
-  // Domain randomisation (protocol 9, fixed), the same trials as the Bullet back-end draws.
-  const DomainRandomisation& dr = opt.domain_randomisation;
-  if (dr.trials > 0 && out.success) {
-    start = Clock::now();
-    Rng rng = Rng::stream(opt.seed, "dr", id);
-    for (int k = 0; k < dr.trials; ++k) {
-      const auto [object_pose, rolling, spinning] = detail::draw_dr_trial(rng, dr);
-      ++out.dr_trials;
-      if (w->checker.check(object_pose.inverse() * grasp.base_pose, out.joints_before, {false, true, opt.overlap_margin}).collides) continue;
-      w->reset(grasp.base_pose, out.joints_before, object_pose, rolling, spinning);
-      Trial t;
-      run_trial(*w, grasp, t);
-      out.dr_steps += t.steps;
-      out.time.stepping += t.stepping;
-      if (t.status != Status::PhysicsFailure) out.dr_score += t.fitness;
-    }
-    out.time.domain_randomisation = seconds_since(start);
-  }
+  // The same FCL pre-check as the Bullet back-end (protocol 0), so the overlap class agrees.
+  if (detail::begin_evaluation(*w, *s.gripper, grasp, s.options, out)) return out;
+  detail::simulate_evaluation(*w, grasp, id, s.options, [&](Trial& t) { run_trial(*w, grasp, t); }, out);
   return out;
 }
 
