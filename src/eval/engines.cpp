@@ -37,6 +37,12 @@ void MujocoSettings::validate() const {
   QDGRASP_THROW_UNLESS(std::isfinite(impratio) && impratio >= 1.0, "mujoco.impratio must be >= 1, got ", impratio);
   QDGRASP_THROW_UNLESS(std::isfinite(friction_scale) && friction_scale > 0.0, "mujoco.friction_scale must be > 0, got ",
                        friction_scale);
+  QDGRASP_THROW_UNLESS(std::isfinite(spinning_scale) && spinning_scale >= 0.0, "mujoco.spinning_scale must be >= 0, got ",
+                       spinning_scale);
+  QDGRASP_THROW_UNLESS(std::isfinite(rolling_scale) && rolling_scale >= 0.0, "mujoco.rolling_scale must be >= 0, got ",
+                       rolling_scale);
+  QDGRASP_THROW_UNLESS(contacts == "mpr" || contacts == "manifold", "mujoco.contacts must be mpr or manifold, got '",
+                       contacts, "'");
   QDGRASP_THROW_UNLESS(condim == 3 || condim == 4 || condim == 6, "mujoco.condim must be 3, 4 or 6, got ", condim);
   QDGRASP_THROW_UNLESS(std::isfinite(hull_margin) && hull_margin >= 0.0, "mujoco.hull_margin must be >= 0, got ",
                        hull_margin);

@@ -96,6 +96,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"mujoco", "tolerance"}, mj.tolerance);
   f(Path{"mujoco", "noslip_iterations"}, mj.noslip_iterations);
   f(Path{"mujoco", "multiccd"}, mj.multiccd);
+  f(Path{"mujoco", "contacts"}, mj.contacts);
   f(Path{"mujoco", "condim"}, mj.condim);
   f(Path{"mujoco", "hull_margin"}, mj.hull_margin);
   f(Path{"mujoco", "touch_distance"}, mj.touch_distance);
@@ -103,6 +104,8 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"mujoco", "solref_dampratio"}, mj.solref_dampratio);
   f(Path{"mujoco", "impratio"}, mj.impratio);
   f(Path{"mujoco", "friction_scale"}, mj.friction_scale);
+  f(Path{"mujoco", "spinning_scale"}, mj.spinning_scale);
+  f(Path{"mujoco", "rolling_scale"}, mj.rolling_scale);
   f(Path{"mujoco", "solimp"}, mj.solimp_dmin, mj.solimp_dmax);
   f(Path{"mujoco", "solimp_width"}, mj.solimp_width);
   auto& dr = p.domain_randomisation;

@@ -114,11 +114,41 @@ TEST_CASE("MuJoCo: a violent shake loses the grasp the protocol's shake keeps", 
   }
 }
 
+TEST_CASE("MuJoCo: Bullet's contact manifolds keep several points per pair, MuJoCo's MPR one", "[eval][mujoco]") {
+  if (skip_without_mujoco()) return;
+  const auto last_closing = [](const std::vector<eval::StepRecord>& trace) {
+    const eval::StepRecord* last = nullptr;
+    for (const auto& r : trace) {
+      if (r.phase == "closing") last = &r;
+    }
+    REQUIRE(last != nullptr);
+    return *last;
+  };
+  eval::MujocoSettings mpr;
+  mpr.contacts = "mpr";
+  const eval::MujocoEvaluator manifold_engine(builtin_parallel(), builtin("box"));
+  const eval::MujocoEvaluator mpr_engine(builtin_parallel(), builtin("box"), {}, mpr);
+  CHECK(manifold_engine.settings().contacts == "manifold");  // the default
+  const auto with_manifolds = last_closing(manifold_engine.trace(grasp_at(kCentred)));
+  const auto with_mpr = last_closing(mpr_engine.trace(grasp_at(kCentred)));
+  // Each finger box pressed on a face of the box's hull: one MPR point, a patch of up to four
+  // GJK points gathered over the closing steps.
+  CHECK(with_mpr.finger_points == 2);
+  CHECK(with_manifolds.finger_points > 2);
+  CHECK(with_manifolds.finger_points <= 8);
+  // Both hold the centred grasp through both shakes.
+  CHECK(manifold_engine.evaluate({grasp_at(kCentred), 0}).fitness == 2);
+  CHECK(mpr_engine.evaluate({grasp_at(kCentred), 0}).fitness == 2);
+}
+
 TEST_CASE("MuJoCo: outcomes do not depend on the thread count or the order", "[eval][mujoco]") {
   if (skip_without_mujoco()) return;
   eval::BulletOptions options;
   options.domain_randomisation.trials = 2;
-  const eval::MujocoEvaluator evaluator(builtin_parallel(), builtin("box"), options);
+  eval::MujocoSettings settings;
+  settings.contacts = GENERATE(std::string("manifold"), std::string("mpr"));
+  CAPTURE(settings.contacts);
+  const eval::MujocoEvaluator evaluator(builtin_parallel(), builtin("box"), options, settings);
   std::vector<eval::EvaluationRequest> requests;
   for (int i = 0; i < 8; ++i) {
     const double a = 0.3 * i;

@@ -22,6 +22,8 @@ TEST_CASE("A run configuration round-trips through YAML with every key", "[io][c
   c.engine = "both";
   c.mujoco.solver = "cg";
   c.mujoco.friction_scale = 1.5;
+  c.mujoco.rolling_scale = 3.0;
+  c.mujoco.contacts = "mpr";
   c.mujoco.solimp_dmin = 0.95;
   const auto file = dir.write("run.yaml", io::run_config_yaml(c));
   const io::RunConfig back = io::load_run_config(file);
@@ -40,6 +42,8 @@ TEST_CASE("A run configuration round-trips through YAML with every key", "[io][c
   CHECK(back.engine == "both");
   CHECK(back.mujoco.solver == "cg");
   CHECK(back.mujoco.friction_scale == 1.5);
+  CHECK(back.mujoco.rolling_scale == 3.0);
+  CHECK(back.mujoco.contacts == "mpr");
   CHECK(back.mujoco.solimp_dmin == 0.95);
   CHECK(io::run_config_yaml(back) == io::run_config_yaml(c));
 }
@@ -95,4 +99,6 @@ TEST_CASE("Bad configuration files are errors naming the file and the key", "[io
   fails("mujoco:\n  cone: round\n", "mujoco.cone");
   fails("mujoco:\n  friction_scale: 0\n", "mujoco.friction_scale");
   fails("mujoco:\n  condim: 5\n", "mujoco.condim");
+  fails("mujoco:\n  rolling_scale: -1\n", "mujoco.rolling_scale");
+  fails("mujoco:\n  contacts: gjk\n", "mujoco.contacts");
 }

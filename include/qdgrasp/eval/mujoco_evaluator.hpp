@@ -50,12 +50,16 @@ struct MujocoSettings {
   double tolerance = 1e-8;         // solver tolerance
   int noslip_iterations = 0;       // MuJoCo's noslip post-solve (0 = off)
   /// Scales the sliding friction of every hand-object contact (the protocol's combined
-  /// coefficient times this): a calibration between the engines' friction models. MuJoCo's
-  /// elliptic friction on one MPR point per geom pair holds less than Bullet's friction rows on
-  /// up to four manifold points at the same coefficient; 1.5 brought the engines closest on every
-  /// evaluation of real Panda, Allegro and Barrett runs (docs/evaluator.md); 1 keeps the
-  /// protocol's value.
-  double friction_scale = 1.5;
+  /// coefficient times this): a calibration between the engines' friction models. With Bullet's
+  /// contact points (contacts = "manifold") the protocol's own coefficient (1) brings the engines
+  /// closest; with MuJoCo's one MPR point per geom pair 1.5 did (docs/evaluator.md).
+  double friction_scale = 1.0;
+  /// Scale the torsional (Bullet's spinning) and rolling friction of every hand-object contact
+  /// the same way (condim 4 and 6 use them). One MPR point per geom pair carries no contact patch,
+  /// so nothing but rolling friction resists an object turning between two pads, where Bullet's
+  /// up to four manifold points resist with their spread (docs/evaluator.md measures the effect).
+  double spinning_scale = 1.0;
+  double rolling_scale = 1.0;
   /// MuJoCo's impratio: how much harder friction is than the normal force (elliptic cones): a
   /// soft friction creeps under a steady load, which a squeezed object does not do in Bullet.
   double impratio = 100.0;
@@ -63,6 +67,13 @@ struct MujocoSettings {
   /// of points instead of one. Off: measured on builtin:parallel / builtin:mug, it changed no
   /// outcome class and cost 30% more time.
   bool multiccd = false;
+  /// How hull contacts are found: "mpr", MuJoCo's own (libccd's MPR, one point per geom pair);
+  /// "manifold", Bullet's way (GJK closest points on the exact shapes, up to four kept per pair
+  /// of convex parts across steps: src/eval/mujoco/manifold_contacts.hpp). Applies to sphere,
+  /// box and hull shapes against the object's hulls.
+  /// "manifold" brought MuJoCo's labels closest to Bullet's on real Panda, Allegro and Barrett
+  /// runs with the protocol's friction (docs/evaluator.md); "mpr" is about 1.5x cheaper per step.
+  std::string contacts = "manifold";
   /// Contact dimensionality: 3 sliding friction only, 4 + torsional (Bullet's spinning friction),
   /// 6 + rolling (Bullet's rolling friction, 0.01 x 0.5). 6: with one contact point per geom pair,
   /// rolling friction is what resists an object turning between two pads, which Bullet's

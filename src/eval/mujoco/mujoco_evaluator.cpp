@@ -21,6 +21,7 @@
 #include "../hand_parts.hpp"
 #include "../protocol.hpp"
 #include "../workspace_pool.hpp"
+#include "manifold_contacts.hpp"
 
 namespace qdgrasp::eval {
 
@@ -236,7 +237,8 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     for (std::size_t i = 0; i < o.collision_parts.size(); ++i) {
       x << "<geom type=\"mesh\" mesh=\"object/" << i << "\" contype=\"2\" conaffinity=\"1\" condim=\"" << set.condim
         << "\" friction=\"" << set.friction_scale * opt.lateral_friction * kHandLateralFriction << ' '
-        << opt.spinning_friction * kHandLateralFriction << ' ' << opt.rolling_friction * kHandLateralFriction
+        << set.spinning_scale * opt.spinning_friction * kHandLateralFriction << ' '
+        << set.rolling_scale * opt.rolling_friction * kHandLateralFriction
         << "\" margin=\"" << set.hull_margin + set.touch_distance << "\" gap=\"" << set.touch_distance << '"'
         << common.str() << "/>\n";
     }
@@ -369,6 +371,7 @@ MujocoEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
   QDGRASP_THROW_UNLESS(!options.world_shake_axes, "MujocoEvaluator: world_shake_axes = true is not supported by the "
                        "MuJoCo back-end (it shakes along the base frame's axes, the seed's)");
   install_handlers();
+  if (settings.contacts == "manifold") detail::install_manifold_collision();
   const gripper::HandModel& hand = gripper->hand;
   for (const gripper::Link& l : hand.links) {
     QDGRASP_THROW_UNLESS(!l.has_inertial || l.mass > 0.0, hand.source, ": link '", l.name, "' has mass ", l.mass,
@@ -439,11 +442,16 @@ struct MujocoEvaluator::Workspace {
   std::vector<Motor> motors;
   Isometry3 base = Isometry3::Identity();  // the grasp pose: the simulation's frame in the COM frame
   int bad_steps = 0;                        // MuJoCo's warnings before this evaluation
+  std::unique_ptr<detail::ManifoldContacts> manifold;  // MujocoSettings::contacts == "manifold"
 
   explicit Workspace(const Scene& s) : scene(s), checker(s.collision_model) {
     m = mj_copyModel(nullptr, s.model);
     d = mj_makeData(m);
     QDGRASP_THROW_UNLESS(m != nullptr && d != nullptr, "MujocoEvaluator: MuJoCo could not allocate a workspace");
+    if (s.settings.contacts == "manifold") {
+      manifold = std::make_unique<detail::ManifoldContacts>(m, s.object_body, s.settings.hull_margin, kUrdfMargin,
+                                                            2.0 * kUrdfMargin);
+    }
   }
   ~Workspace() {
     mj_deleteData(d);
@@ -481,10 +489,11 @@ struct MujocoEvaluator::Workspace {
     oq[3] = rq.w(), oq[4] = rq.x(), oq[5] = rq.y(), oq[6] = rq.z();
     for (const int gi : scene.object_geoms) {
       m->geom_friction[3 * gi + 0] = scene.settings.friction_scale * scene.options.lateral_friction * kHandLateralFriction;
-      m->geom_friction[3 * gi + 1] = spinning * kHandLateralFriction;
-      m->geom_friction[3 * gi + 2] = rolling * kHandLateralFriction;
+      m->geom_friction[3 * gi + 1] = scene.settings.spinning_scale * spinning * kHandLateralFriction;
+      m->geom_friction[3 * gi + 2] = scene.settings.rolling_scale * rolling * kHandLateralFriction;
     }
     motors = scene.motors;
+    if (manifold) manifold->clear();
     bad_steps = warnings();
   }
 
@@ -502,7 +511,8 @@ struct MujocoEvaluator::Workspace {
       d->qpos[mo.rotor_qpos] = 0.0;
       m->tendon_frictionloss[mo.tendon] = mo.force;
     }
-    mj_step(m, d);
+    if (manifold) manifold->step(m, d);
+    else mj_step(m, d);
     t.stepping += seconds_since(start);
     ++t.steps;
     if (t.trace != nullptr) {
