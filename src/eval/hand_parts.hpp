@@ -3,7 +3,9 @@
 // seed's mount chain test, a grasp's start configuration and the checks of a grasp request.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <numbers>
 
 #include "qdgrasp/common/error.hpp"
@@ -11,6 +13,29 @@
 #include "qdgrasp/prior/prior.hpp"
 
 namespace qdgrasp::eval::detail {
+
+/// The hand's links in pybullet's multibody order: depth first from the base, each link's
+/// children in the order of their joints in the URDF file (gripper::Joint::urdf_order; urdfdom
+/// sorts them by name). The solver visits the joint motors and limits in this order, and it does
+/// not converge in the protocol's 50 iterations, so the order shapes the grasps: the Barrett's
+/// file lists finger 3 before fingers 1 and 2, the Shadow's middle finger before the little one.
+inline std::vector<std::size_t> pybullet_link_order(const gripper::HandModel& hand) {
+  std::vector<std::vector<std::size_t>> children(hand.links.size());
+  for (std::size_t l = 1; l < hand.links.size(); ++l) {
+    children[std::size_t(hand.joints[std::size_t(hand.links[l].parent_joint)].parent_link)].push_back(l);
+  }
+  const auto file_order = [&](std::size_t l) { return hand.joints[std::size_t(hand.links[l].parent_joint)].urdf_order; };
+  for (auto& c : children) {
+    std::stable_sort(c.begin(), c.end(), [&](std::size_t a, std::size_t b) { return file_order(a) < file_order(b); });
+  }
+  std::vector<std::size_t> order;
+  const auto visit = [&](auto&& self, std::size_t l) -> void {
+    order.push_back(l);
+    for (const std::size_t c : children[l]) self(self, c);
+  };
+  if (!hand.links.empty()) visit(visit, 0);
+  return order;
+}
 
 // pybullet tessellates a URDF cylinder into a hull of 2 x 32 points (BulletUrdfImporter).
 constexpr int kCylinderSteps = 32;

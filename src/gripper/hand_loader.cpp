@@ -2,9 +2,12 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <functional>
 
+#include <cmath>
 #include "../detail/urdf_mesh.hpp"
 #include "qdgrasp/common/text_file.hpp"
 #include "qdgrasp/geometry/mesh_io.hpp"
@@ -86,6 +89,41 @@ void read_inertial(const urdf::Link& link, Link& out) {
   out.inertial_origin = to_isometry(link.inertial->origin);
 }
 
+/// The <joint> elements of a URDF's <robot>, in file order (urdfdom keeps joints in a map by
+/// name). pybullet numbers a multibody's links depth first with each link's children in this
+/// order, and the order in which its solver visits their motors is that numbering.
+std::vector<std::string> joint_file_order(const std::string& text) {
+  std::vector<std::string> names;
+  int depth = 0;  // element nesting: <robot> is depth 1, its joints are read at depth 1
+  std::size_t i = 0;
+  while ((i = text.find('<', i)) != std::string::npos) {
+    if (text.compare(i, 4, "<!--") == 0) {
+      const std::size_t end = text.find("-->", i);
+      if (end == std::string::npos) break;
+      i = end + 3;
+      continue;
+    }
+    const std::size_t close = text.find('>', i);
+    if (close == std::string::npos) break;
+    const std::string tag = text.substr(i + 1, close - i - 1);
+    i = close + 1;
+    if (tag.empty() || tag[0] == '?' || tag[0] == '!') continue;
+    if (tag[0] == '/') {
+      --depth;
+      continue;
+    }
+    const bool self_closing = tag.back() == '/';
+    if (depth == 1 && tag.compare(0, 5, "joint") == 0 && (tag.size() == 5 || std::isspace(static_cast<unsigned char>(tag[5])))) {
+      const std::size_t at = tag.find(" name");
+      const std::size_t q1 = at == std::string::npos ? at : tag.find_first_of("\"'", at);
+      const std::size_t q2 = q1 == std::string::npos ? q1 : tag.find(tag[q1], q1 + 1);
+      if (q2 != std::string::npos) names.push_back(tag.substr(q1 + 1, q2 - q1 - 1));
+    }
+    if (!self_closing) ++depth;
+  }
+  return names;
+}
+
 Joint to_joint(const urdf::Joint& source, const fs::path& file) {
   Joint joint;
   joint.name = source.name;
@@ -102,6 +140,11 @@ Joint to_joint(const urdf::Joint& source, const fs::path& file) {
     joint.effort = source.limits->effort;
     joint.velocity = source.limits->velocity;
   }
+  if (source.dynamics) {
+    QDGRASP_THROW_UNLESS(std::isfinite(source.dynamics->damping) && source.dynamics->damping >= 0.0, file.string(),
+                         ": joint '", joint.name, "' <dynamics damping> must be >= 0, got ", source.dynamics->damping);
+    joint.damping = source.dynamics->damping;
+  }
   return joint;
 }
 
@@ -110,7 +153,8 @@ Joint to_joint(const urdf::Joint& source, const fs::path& file) {
 
 HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& options) {
   const fs::path file(urdf_path);
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(read_text_file(file));
+  const std::string text = read_text_file(file);
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
   const std::string base_name = options.base_link.empty() ? model->getRoot()->name : options.base_link;
   const urdf::LinkConstSharedPtr base = model->getLink(base_name);
@@ -177,6 +221,13 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
     hand.mount_joints[k].parent_link = static_cast<int>(k);
     hand.mount_joints[k].child_link = static_cast<int>(k + 1);  // == mount_links.size(): the base
   }
+  const std::vector<std::string> order = joint_file_order(text);
+  const auto file_position = [&](const std::string& name) {
+    const auto it = std::find(order.begin(), order.end(), name);
+    return it == order.end() ? -1 : int(it - order.begin());
+  };
+  for (auto& joint : hand.joints) joint.urdf_order = file_position(joint.name);
+  for (auto& joint : hand.mount_joints) joint.urdf_order = file_position(joint.name);
   hand.finalize();
   return hand;
 }

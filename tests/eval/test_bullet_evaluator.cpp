@@ -337,6 +337,17 @@ TEST_CASE("Bullet inertias follow pybullet's rule (protocol 2, 3.3, 7.1)", "[eva
   // announces.
   const eval::BulletEvaluator barrett(shared_hand(*assets, "bh280"), shared_object(*assets, "bowl"));
   near(barrett.inertia_of("hand_base_link"), Vector3(6.67e-7, 6.67e-7, 6.67e-7));
+  // A link whose only shape sits at its COM frame takes that shape's own inertia (pybullet's
+  // getDynamicsInfo): the Shadow's 5 mm knuckle box is exact (the compound's rule adds its 1 mm
+  // margin: 6.53e-8), the Allegro's 12 mm fingertip sphere 2/5 m r^2 (the compound's: 1.89e-6).
+  const auto exact = [](const Vector3& got, double want) {
+    INFO("got " << got.transpose() << ", pybullet " << want);
+    CHECK(((got.array() - want).abs() <= 1e-3 * want).all());
+  };
+  exact(eval::BulletEvaluator(shared_hand(*assets, "shadow"), shared_object(*assets, "bowl")).inertia_of("ffknuckle"),
+        0.008 / 12.0 * 2.0 * 0.005 * 0.005);
+  exact(eval::BulletEvaluator(shared_hand(*assets, "allegro"), shared_object(*assets, "bowl")).inertia_of("link_03_tip"),
+        0.4 * 0.0168 * 0.012 * 0.012);
 }
 
 TEST_CASE("Barrett spread genes set the spread joints (protocol 7.3)", "[eval][bullet][assets]") {
@@ -482,6 +493,39 @@ TEST_CASE("The solver visits contacts as pybullet's does: fitness of grasps the 
                              Eigen::Quaterniond(c.pose[6], c.pose[3], c.pose[4], c.pose[5]).normalized().toRotationMatrix());
     const auto r = evaluator.evaluate(request(grasp_at(p)));
     INFO(c.hand << " pose x " << c.pose[0]);
+    REQUIRE(r.status == eval::Status::Grasped);
+    CHECK(r.fitness == c.fitness);
+  }
+}
+
+TEST_CASE("The Barrett is built in pybullet's link order: fitness of grasps the seed's code rates", "[eval][bullet][assets]") {
+  const auto assets = test::shared_assets();
+  if (!assets) {
+    WARN("shared assets not found (set QDGRASP_ASSETS): Barrett seed fitness comparison skipped");
+    return;
+  }
+  // Seed poses (COM frame) and spread genes of uniform contact genomes on the tennis ball, with
+  // the fitness ../shared/seed-oracle (--fresh) gave them. Each was rated differently while the
+  // multibody listed the fingers by joint name (j11.., j21.., j32..) instead of in the URDF's
+  // order (finger 3 first), as pybullet numbers them (docs/fidelity.md, cause 8).
+  struct Case {
+    std::array<double, 7> pose;
+    double j11, j21;
+    int fitness;
+  };
+  const Case cases[] = {
+      {{0.026547833656665288, -0.12308183626658209, -0.041060064900107239, -0.43810744730596057, 0.19778583224549329, 0.48737580386410073, 0.72897699208262678}, 0.34000594074301826, 0.11415707160996647, 2},
+      {{0.065445690243947974, -0.084595689453556583, -0.086731669715068987, -0.33737132371278111, -0.070120811560413221, 0.52424309797034097, 0.77873797644191867}, 0.036524750353135182, 2.8210160225539949, 1},
+      {{-0.05011167335971313, 0.062635168327459523, -0.094793623434176966, 0.083531474157454932, -0.27650029012647781, 0.93821161756006399, -0.19060179186037116}, 1.8959375645551131, 0.3735261959555749, 2},
+  };
+  const eval::BulletEvaluator evaluator(shared_hand(*assets, "bh280"), shared_object(*assets, "tennis_ball"));
+  const auto& hand = evaluator.gripper().hand;
+  for (const Case& c : cases) {
+    prior::Grasp g = grasp_at(pose(Vector3(c.pose[0], c.pose[1], c.pose[2]),
+                                   Eigen::Quaterniond(c.pose[6], c.pose[3], c.pose[4], c.pose[5]).normalized().toRotationMatrix()));
+    g.initial_joints = {{hand.q_index("bh_j11_joint"), c.j11}, {hand.q_index("bh_j21_joint"), c.j21}};
+    const auto r = evaluator.evaluate(request(g));
+    INFO("pose x " << c.pose[0]);
     REQUIRE(r.status == eval::Status::Grasped);
     CHECK(r.fitness == c.fitness);
   }

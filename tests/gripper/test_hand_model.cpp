@@ -57,6 +57,34 @@ TEST_CASE("load_hand_urdf prunes to the base link and orders the tree", "[grippe
   CHECK_THROWS_WITH(hand.q_index("virtual"), Catch::Contains("no joint named 'virtual'"));
 }
 
+TEST_CASE("load_hand_urdf keeps the joints' file order and damping, as pybullet reads them", "[gripper][urdf]") {
+  // Two fingers whose joint names sort the other way round from the file (urdfdom keeps joints
+  // in a map by name); a commented-out joint and a transmission's joint reference do not count.
+  const char* urdf = R"(<?xml version="1.0"?>
+<robot name="two">
+  <link name="palm"/><link name="z_finger"/><link name="a_finger"/>
+  <!-- <joint name="old" type="fixed"><parent link="palm"/><child link="a_finger"/></joint> -->
+  <joint
+      name="z_joint" type="revolute"><parent link="palm"/><child link="z_finger"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/><dynamics damping="0.001" friction="0.01"/></joint>
+  <joint name="a_joint" type="revolute"><parent link="palm"/><child link="a_finger"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <transmission name="t"><joint name="a_joint"/></transmission>
+</robot>
+)";
+  ScratchDir dir("order");
+  const HandModel hand = load_hand_urdf(dir.write("two.urdf", urdf).string());
+  const Joint& z = hand.joints[static_cast<std::size_t>(hand.joint_index("z_joint"))];
+  const Joint& a = hand.joints[static_cast<std::size_t>(hand.joint_index("a_joint"))];
+  CHECK(z.urdf_order == 0);
+  CHECK(a.urdf_order == 1);
+  CHECK(z.damping == 0.001);
+  CHECK(a.damping == 0.0);
+  const std::string bad = std::string(urdf).replace(std::string(urdf).find("0.001"), 5, "-1.00");
+  CHECK_THROWS_WITH(load_hand_urdf(dir.write("bad.urdf", bad).string()),
+                    Catch::Contains("bad.urdf") && Catch::Contains("z_joint") && Catch::Contains("damping"));
+}
+
 TEST_CASE("Forward kinematics against hand-computed poses, with mimic", "[gripper][fk]") {
   ScratchDir dir("hand");
   HandLoadOptions options;

@@ -63,6 +63,12 @@ struct Joint {
   Vector3 axis = Vector3::UnitX();           // unit, in the joint frame
   double lower = 0.0, upper = 0.0;           // as written in the URDF (lower > upper happens)
   double effort = 0.0, velocity = 0.0;
+  /// URDF <dynamics damping>: pybullet applies a joint torque of -damping x velocity before every
+  /// step (N m s / rad, N s / m). <dynamics friction> is not read.
+  double damping = 0.0;
+  /// Position among the URDF's <joint> elements (-1: not from a URDF). pybullet numbers links
+  /// depth first with siblings in this order; the physics back-ends build the hand that way.
+  int urdf_order = -1;
   std::optional<Mimic> mimic;
   int q_index = -1;  // entry in the configuration vector, -1 for fixed joints
 

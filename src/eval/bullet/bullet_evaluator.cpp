@@ -74,6 +74,7 @@ struct LinkData {
   Vector3 axis = Vector3::UnitX();
   bool limited = false;
   double lower = 0.0, upper = 0.0;
+  double damping = 0.0;  // URDF <dynamics damping> (pybullet's applyJointDamping, Workspace::step)
   std::vector<ShapeData> shapes;
   int hand_link = -1;    // index into HandModel::links, -1 for a mount link
   int q_index = -1;      // hand configuration entry, -1 for fixed and mount joints
@@ -117,13 +118,29 @@ void delete_compound(btCompoundShape* compound) {
   delete compound;
 }
 
-/// pybullet's inertia rule (protocol 2, 3.1): the box inertia of the link compound's AABB, for
-/// every link. A link without <inertial> gets mass 1, and its inertia from the (possibly empty)
-/// compound too: pybullet's warning says "inertia 1,1,1", but measured with getDynamicsInfo the
+/// The shape pybullet gives a link's collider: the compound of its shapes, except when the link
+/// has a single shape placed exactly at the link's COM frame, which pybullet uses directly
+/// (URDF2Bullet unwraps a one-child compound whose child transform is the identity). It matters
+/// for the inertia (below) and for collisions (a convex-convex pair instead of a compound pair,
+/// the shape's own contact-breaking threshold).
+btCollisionShape* pybullet_link_shape(btCompoundShape& compound) {
+  if (compound.getNumChildShapes() == 1 && compound.getChildTransform(0) == btTransform::getIdentity()) {
+    return compound.getChildShape(0);
+  }
+  return &compound;
+}
+
+/// pybullet's inertia rule (protocol 2, 3.1): the link collider's own inertia with the URDF mass.
+/// For a compound that is the box inertia of its AABB (children with their margins, plus the
+/// compound's); a lone box is exact, a lone sphere 2/5 m r^2, a lone hull the box of its AABB
+/// grown by its margin twice. Measured with getDynamicsInfo on the seed's pybullet: the Shadow's
+/// knuckle boxes 3.33e-8 (the exact 5 mm box; the compound's rule gave 6.53e-8), the Allegro's
+/// fingertip spheres 9.68e-7 (1.89e-6). A link without <inertial> gets mass 1, and its inertia
+/// from the (possibly empty) compound too: pybullet's warning says "inertia 1,1,1", but the
 /// Barrett's shapeless mount and hand_base links have 6.67e-7, the empty compound's box.
 btVector3 pybullet_inertia(btCompoundShape& compound, double mass) {
   btVector3 inertia(0, 0, 0);
-  compound.calculateLocalInertia(btScalar(mass), inertia);
+  pybullet_link_shape(compound)->calculateLocalInertia(btScalar(mass), inertia);
   return inertia;
 }
 
@@ -145,6 +162,7 @@ struct BulletEvaluator::Scene {
   std::vector<ShapeData> object_parts;  // one hull each, in the COM frame
   bool mount_from_urdf = false;
   std::vector<int> actuated_link;  // Bullet link of each actuated joint of the description
+  std::vector<int> damped_links;   // Bullet links whose joint has URDF damping
   std::vector<std::vector<double>> closing_targets;  // per synergy (detail::closing_targets)
 
   detail::WorkspacePool<Workspace> pool;
@@ -215,6 +233,7 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
       l.limited = j.lower <= j.upper;
       l.lower = j.lower;
       l.upper = j.upper;
+      l.damping = j.damping;
       if (k < 5) {
         const auto& ml = hand.mount_links[std::size_t(k) + 1];
         l.name = ml.name;
@@ -228,7 +247,7 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
   }
   // Link 5 (child of the last mount joint) is the hand's base link: fill it from the hand.
   bullet_of_hand_link.assign(hand.links.size(), -1);
-  for (std::size_t h = 0; h < hand.links.size(); ++h) {
+  for (const std::size_t h : detail::pybullet_link_order(hand)) {
     const gripper::Link& src = hand.links[h];
     LinkData& l = h == 0 ? links[5] : links.emplace_back();
     const int index = h == 0 ? 5 : int(links.size()) - 1;
@@ -250,6 +269,7 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
       l.limited = (j.type == JointType::Revolute || j.type == JointType::Prismatic) && j.lower <= j.upper;
       l.lower = j.lower;
       l.upper = j.upper;
+      l.damping = j.type == JointType::Fixed ? 0.0 : j.damping;
     }
   }
   for (const LinkData& l : links) {
@@ -262,6 +282,9 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     actuated_link.push_back(int(it - links.begin()));
   }
   closing_targets = detail::closing_targets(*gripper);
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    if (links[i].type != JointType::Fixed && links[i].damping > 0.0) damped_links.push_back(int(i));
+  }
   for (int f : gripper->finger_link_indices) links[std::size_t(bullet_of_hand_link[std::size_t(f)])].finger = true;
   for (const auto& part : object->collision_parts) {
     ShapeData s;
@@ -779,6 +802,13 @@ Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
 bool BulletEvaluator::Workspace::step(Trial& t) {
   Workspace& w = *this;
   const auto start = Clock::now();
+  // pybullet's joint damping (PhysicsServerCommandProcessor, before every step; measured: a
+  // damped mount joint slows down in the seed's pybullet): a joint torque of -damping x velocity,
+  // cleared by the step. The Shadow's finger joints (0.001) weigh grams: without it their free
+  // closing ended 2-3 mrad away from the seed's (docs/fidelity.md, cause 8).
+  for (const int i : w.scene.damped_links) {
+    w.hand->addJointTorque(i, btScalar(-w.scene.links[std::size_t(i)].damping * double(w.hand->getJointVel(i))));
+  }
   w.world->stepSimulation(btScalar(w.scene.options.time_step), 0, btScalar(w.scene.options.time_step));
   t.stepping += seconds_since(start);
   ++t.steps;
