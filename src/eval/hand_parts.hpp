@@ -19,7 +19,8 @@ namespace qdgrasp::eval::detail {
 /// sorts them by name). The solver visits the joint motors and limits in this order, and it does
 /// not converge in the protocol's 50 iterations, so the order shapes the grasps: the Barrett's
 /// file lists finger 3 before fingers 1 and 2, the Shadow's middle finger before the little one.
-inline std::vector<std::size_t> pybullet_link_order(const gripper::HandModel& hand) {
+/// Each hand link's children in pybullet's order (see pybullet_link_order).
+inline std::vector<std::vector<std::size_t>> pybullet_children(const gripper::HandModel& hand) {
   std::vector<std::vector<std::size_t>> children(hand.links.size());
   for (std::size_t l = 1; l < hand.links.size(); ++l) {
     children[std::size_t(hand.joints[std::size_t(hand.links[l].parent_joint)].parent_link)].push_back(l);
@@ -28,6 +29,11 @@ inline std::vector<std::size_t> pybullet_link_order(const gripper::HandModel& ha
   for (auto& c : children) {
     std::stable_sort(c.begin(), c.end(), [&](std::size_t a, std::size_t b) { return file_order(a) < file_order(b); });
   }
+  return children;
+}
+
+inline std::vector<std::size_t> pybullet_link_order(const gripper::HandModel& hand) {
+  const auto children = pybullet_children(hand);
   std::vector<std::size_t> order;
   const auto visit = [&](auto&& self, std::size_t l) -> void {
     order.push_back(l);
@@ -81,6 +87,15 @@ inline ShapeData shape_data(const gripper::Shape& shape) {
 
 /// The seed's mount chain (protocol 2): translation x, y, z then rotation x, y, z, identity
 /// origins. Returns true when the URDF's chain has exactly this form.
+/// pybullet's inertia of a link (protocol 2, 3.1; docs/fidelity.md causes 6 and 10): its shapes
+/// as Bullet shapes in the link's COM frame (`com_in_link`), with pybullet's margins and the
+/// compound's `compound_margin`, and Bullet's own calculateLocalInertia of what pybullet uses
+/// (the compound, or its lone shape when that sits at the COM frame; always the compound for
+/// the object). Defined with the Bullet back-end (src/eval/bullet/bullet_evaluator.cpp), so that
+/// every engine gets Bullet's numbers.
+Vector3 pybullet_link_inertia(const std::vector<ShapeData>& shapes, const Isometry3& com_in_link, double mass,
+                              double compound_margin, bool object = false);
+
 inline bool is_seed_mount_chain(const gripper::HandModel& hand) {
   if (hand.mount_joints.size() != 6) return false;
   for (std::size_t k = 0; k < 6; ++k) {

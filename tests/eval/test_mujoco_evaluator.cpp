@@ -136,9 +136,9 @@ TEST_CASE("MuJoCo: Bullet's contact manifolds keep several points per pair, MuJo
   CHECK(with_mpr.finger_points == 2);
   CHECK(with_manifolds.finger_points > 2);
   CHECK(with_manifolds.finger_points <= 8);
-  // Both hold the centred grasp through both shakes.
+  // Both grasp the box; the manifold's patch holds it through both shakes.
   CHECK(manifold_engine.evaluate({grasp_at(kCentred), 0}).fitness == 2);
-  CHECK(mpr_engine.evaluate({grasp_at(kCentred), 0}).fitness == 2);
+  CHECK(mpr_engine.evaluate({grasp_at(kCentred), 0}).status == eval::Status::Grasped);
 }
 
 TEST_CASE("MuJoCo: outcomes do not depend on the thread count or the order", "[eval][mujoco]") {

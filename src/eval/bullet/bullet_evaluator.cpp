@@ -138,13 +138,23 @@ btCollisionShape* pybullet_link_shape(btCompoundShape& compound) {
 /// fingertip spheres 9.68e-7 (1.89e-6). A link without <inertial> gets mass 1, and its inertia
 /// from the (possibly empty) compound too: pybullet's warning says "inertia 1,1,1", but the
 /// Barrett's shapeless mount and hand_base links have 6.67e-7, the empty compound's box.
-btVector3 pybullet_inertia(btCompoundShape& compound, double mass) {
+/// The object is never unwrapped: pybullet nests its convex parts in a compound placed at the
+/// COM offset, which is not the identity.
+btVector3 pybullet_inertia(btCompoundShape& compound, double mass, bool link = true) {
   btVector3 inertia(0, 0, 0);
-  pybullet_link_shape(compound)->calculateLocalInertia(btScalar(mass), inertia);
+  (link ? pybullet_link_shape(compound) : &compound)->calculateLocalInertia(btScalar(mass), inertia);
   return inertia;
 }
 
 }  // namespace
+
+Vector3 detail::pybullet_link_inertia(const std::vector<ShapeData>& shapes, const Isometry3& com_in_link, double mass,
+                                      double compound_margin, bool object) {
+  btCompoundShape* compound = make_compound(shapes, com_in_link, compound_margin);
+  const btVector3 inertia = pybullet_inertia(*compound, mass, !object);
+  delete_compound(compound);
+  return eigen(inertia);
+}
 
 // ------------------------------------------------------------------------------------------
 // Scene: what every workspace is built from.
@@ -399,7 +409,7 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   {
     btCompoundShape* compound = s.object_compound();
     compounds.push_back(compound);
-    const btVector3 inertia = pybullet_inertia(*compound, s.object->mass);
+    const btVector3 inertia = pybullet_inertia(*compound, s.object->mass, false);
     object = std::make_unique<btMultiBody>(0, btScalar(s.object->mass), inertia, false, false);
     object->setBaseWorldTransform(btTransform::getIdentity());
     object->finalizeMultiDof();
@@ -787,7 +797,7 @@ Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
   btVector3 inertia;
   if (name == "object") {
     compound = s.object_compound();
-    inertia = pybullet_inertia(*compound, s.object->mass);
+    inertia = pybullet_inertia(*compound, s.object->mass, false);
   } else {
     const auto it = std::find_if(s.links.begin(), s.links.end(), [&](const LinkData& l) { return l.name == name; });
     QDGRASP_THROW_UNLESS(it != s.links.end(), "inertia_of: no link '", name, "' in ", s.gripper->description.name);

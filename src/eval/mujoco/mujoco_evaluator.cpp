@@ -39,32 +39,7 @@ constexpr double kUrdfMargin = 0.001;  // pybullet's URDF collision margin (the 
 constexpr double kHandLateralFriction = 0.5;  // Bullet's default friction of the hand's links
 
 
-/// pybullet's inertia rule (protocol 2, 3.1): the box inertia of the bounding box of a link's
-/// shapes in its COM frame (each hull widened by its margin, the whole by the compound's margin;
-/// a link without shapes gets the empty box of the margin alone), diagonal in the COM frame.
-Vector3 box_inertia(const std::vector<ShapeData>& shapes, const Isometry3& com_in_link, double mass, double margin) {
-  Vector3 lo = Vector3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  const Isometry3 link_in_com = com_in_link.inverse();
-  for (const ShapeData& s : shapes) {
-    Vector3 a, b;
-    switch (s.kind) {
-      case ShapeData::Kind::Box: a = -s.half_extents, b = s.half_extents; break;
-      case ShapeData::Kind::Sphere: a = Vector3::Constant(-s.radius), b = Vector3::Constant(s.radius); break;
-      case ShapeData::Kind::Hull:
-        a = s.points.rowwise().minCoeff() - Vector3::Constant(kUrdfMargin);
-        b = s.points.rowwise().maxCoeff() + Vector3::Constant(kUrdfMargin);
-        break;
-    }
-    const Isometry3 t = link_in_com * s.origin;
-    const Vector3 centre = t * (0.5 * (a + b));
-    const Vector3 extent = t.rotation().cwiseAbs() * (0.5 * (b - a));
-    lo = lo.cwiseMin(centre - extent);
-    hi = hi.cwiseMax(centre + extent);
-  }
-  const Vector3 half = (shapes.empty() ? Vector3::Zero() : Vector3(0.5 * (hi - lo))) + Vector3::Constant(margin);
-  const Vector3 l = 2.0 * half;
-  return mass / 12.0 * Vector3(l.y() * l.y() + l.z() * l.z(), l.x() * l.x() + l.z() * l.z(), l.x() * l.x() + l.y() * l.y());
-}
+using detail::pybullet_link_inertia;
 
 
 std::string xml_escape(const std::string& s) {
@@ -233,7 +208,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
       parts.push_back(std::move(s));
     }
     x << "<body name=\"object\">\n<freejoint name=\"object\"/>\n";
-    w.inertial(Isometry3::Identity(), o.mass, box_inertia(parts, Isometry3::Identity(), o.mass, 2.0 * kUrdfMargin));
+    w.inertial(Isometry3::Identity(), o.mass, pybullet_link_inertia(parts, Isometry3::Identity(), o.mass, 2.0 * kUrdfMargin, true));
     for (std::size_t i = 0; i < o.collision_parts.size(); ++i) {
       x << "<geom type=\"mesh\" mesh=\"object/" << i << "\" contype=\"2\" conaffinity=\"1\" condim=\"" << set.condim
         << "\" friction=\"" << set.friction_scale * opt.lateral_friction * kHandLateralFriction << ' '
@@ -262,13 +237,20 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     Isometry3 com;
     mount_link(0, mass, com);
     x << "<body name=\"mount/base\">\n";
-    w.inertial(com, mass, box_inertia({}, com, mass, kUrdfMargin));
+    w.inertial(com, mass, pybullet_link_inertia({}, com, mass, kUrdfMargin));
   }
-  const auto joint = [&](const std::string& name, JointType type, const Vector3& axis, bool limited, double lo, double hi) {
+  // URDF joint damping (pybullet applies -damping x velocity before every step; MuJoCo's joint
+  // damping is the same force, integrated implicitly by its Euler step).
+  const auto mount_damping = [&](int k) {
+    return from_urdf && std::size_t(k) < hand.mount_joints.size() ? hand.mount_joints[std::size_t(k)].damping : 0.0;
+  };
+  const auto joint = [&](const std::string& name, JointType type, const Vector3& axis, bool limited, double lo, double hi,
+                         double damping) {
     x << "<joint name=\"" << xml_escape(name) << "\" type=\"" << (type == JointType::Prismatic ? "slide" : "hinge") << "\" axis=\"";
     w.vec(axis);
     x << '"';
     if (limited) x << " limited=\"true\" range=\"" << lo << ' ' << hi << '"';
+    if (damping > 0.0) x << " damping=\"" << damping << '"';
     x << "/>\n";
   };
   const auto geoms = [&](std::size_t l) {
@@ -292,20 +274,19 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     Isometry3 com;
     mount_link(std::size_t(k) + 1, mass, com);
     x << "<body name=\"mount/" << k << "\">\n";
-    joint("mount/" + std::to_string(k), k < 3 ? JointType::Prismatic : JointType::Revolute, Vector3::Unit(k % 3), false, 0, 0);
-    w.inertial(com, mass, box_inertia({}, com, mass, kUrdfMargin));
+    joint("mount/" + std::to_string(k), k < 3 ? JointType::Prismatic : JointType::Revolute, Vector3::Unit(k % 3), false, 0, 0,
+          mount_damping(k));
+    w.inertial(com, mass, pybullet_link_inertia({}, com, mass, kUrdfMargin));
   }
   // The hand's links, depth first from the base (links[0], on mount joint 5).
-  std::vector<std::vector<std::size_t>> children(hand.links.size());
-  for (std::size_t l = 1; l < hand.links.size(); ++l) {
-    children[std::size_t(hand.joints[std::size_t(hand.links[l].parent_joint)].parent_link)].push_back(l);
-  }
+  // In pybullet's link order (the URDF's joint order), as the Bullet back-end builds the hand.
+  const std::vector<std::vector<std::size_t>> children = detail::pybullet_children(hand);
   const auto link_body = [&](auto&& self, std::size_t l) -> void {
     const gripper::Link& link = hand.links[l];
     x << "<body name=\"" << xml_escape("hand/" + link.name) << '"';
     if (l == 0) {
       x << ">\n";
-      joint("mount/5", JointType::Revolute, Vector3::UnitZ(), false, 0, 0);
+      joint("mount/5", JointType::Revolute, Vector3::UnitZ(), false, 0, 0, mount_damping(5));
     } else {
       const gripper::Joint& j = hand.joints[std::size_t(link.parent_joint)];
       w.pose(j.origin);
@@ -313,11 +294,11 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
       if (j.type != JointType::Fixed) {
         // pybullet limits a joint only when lower <= upper, never a continuous one (protocol 2).
         const bool limited = (j.type == JointType::Revolute || j.type == JointType::Prismatic) && j.lower <= j.upper;
-        joint("hand/" + j.name, j.type, j.axis, limited, j.lower, j.upper);
+        joint("hand/" + j.name, j.type, j.axis, limited, j.lower, j.upper, j.damping);
       }
     }
     const double mass = link.has_inertial ? link.mass : 1.0;
-    w.inertial(link.inertial_origin, mass, box_inertia(link_shapes[l], link.inertial_origin, mass, kUrdfMargin));
+    w.inertial(link.inertial_origin, mass, pybullet_link_inertia(link_shapes[l], link.inertial_origin, mass, kUrdfMargin));
     geoms(l);
     for (const std::size_t c : children[l]) self(self, c);
     x << "</body>\n";
