@@ -131,6 +131,10 @@ struct MujocoEvaluator::Scene {
   std::vector<Motor> motors;       // the six mount joints first, then the hand's moving joints (HandModel order)
   std::vector<int> motor_of_q;     // hand configuration entry -> motor, -1 if none
   std::vector<int> actuated_motor; // description's actuated joint -> motor
+  /// URDF joint damping, applied as pybullet does: a force -damping x velocity set before every
+  /// step (MuJoCo's own joint damping, integrated implicitly, stopped the Panda's fingers of
+  /// 10 g with their 0.3 N s / m: 6 grasps of 1,486 in a replay).
+  std::vector<std::pair<int, double>> damped_dofs;
   std::vector<int> hand_qpos;      // hand configuration entry -> qpos address, -1 for none
   std::vector<std::vector<double>> closing_targets;
 
@@ -239,18 +243,11 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     x << "<body name=\"mount/base\">\n";
     w.inertial(com, mass, pybullet_link_inertia({}, com, mass, kUrdfMargin));
   }
-  // URDF joint damping (pybullet applies -damping x velocity before every step; MuJoCo's joint
-  // damping is the same force, integrated implicitly by its Euler step).
-  const auto mount_damping = [&](int k) {
-    return from_urdf && std::size_t(k) < hand.mount_joints.size() ? hand.mount_joints[std::size_t(k)].damping : 0.0;
-  };
-  const auto joint = [&](const std::string& name, JointType type, const Vector3& axis, bool limited, double lo, double hi,
-                         double damping) {
+  const auto joint = [&](const std::string& name, JointType type, const Vector3& axis, bool limited, double lo, double hi) {
     x << "<joint name=\"" << xml_escape(name) << "\" type=\"" << (type == JointType::Prismatic ? "slide" : "hinge") << "\" axis=\"";
     w.vec(axis);
     x << '"';
     if (limited) x << " limited=\"true\" range=\"" << lo << ' ' << hi << '"';
-    if (damping > 0.0) x << " damping=\"" << damping << '"';
     x << "/>\n";
   };
   const auto geoms = [&](std::size_t l) {
@@ -274,8 +271,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     Isometry3 com;
     mount_link(std::size_t(k) + 1, mass, com);
     x << "<body name=\"mount/" << k << "\">\n";
-    joint("mount/" + std::to_string(k), k < 3 ? JointType::Prismatic : JointType::Revolute, Vector3::Unit(k % 3), false, 0, 0,
-          mount_damping(k));
+    joint("mount/" + std::to_string(k), k < 3 ? JointType::Prismatic : JointType::Revolute, Vector3::Unit(k % 3), false, 0, 0);
     w.inertial(com, mass, pybullet_link_inertia({}, com, mass, kUrdfMargin));
   }
   // The hand's links, depth first from the base (links[0], on mount joint 5).
@@ -286,7 +282,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     x << "<body name=\"" << xml_escape("hand/" + link.name) << '"';
     if (l == 0) {
       x << ">\n";
-      joint("mount/5", JointType::Revolute, Vector3::UnitZ(), false, 0, 0, mount_damping(5));
+      joint("mount/5", JointType::Revolute, Vector3::UnitZ(), false, 0, 0);
     } else {
       const gripper::Joint& j = hand.joints[std::size_t(link.parent_joint)];
       w.pose(j.origin);
@@ -294,7 +290,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
       if (j.type != JointType::Fixed) {
         // pybullet limits a joint only when lower <= upper, never a continuous one (protocol 2).
         const bool limited = (j.type == JointType::Revolute || j.type == JointType::Prismatic) && j.lower <= j.upper;
-        joint("hand/" + j.name, j.type, j.axis, limited, j.lower, j.upper, j.damping);
+        joint("hand/" + j.name, j.type, j.axis, limited, j.lower, j.upper);
       }
     }
     const double mass = link.has_inertial ? link.mass : 1.0;
@@ -404,6 +400,17 @@ MujocoEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     motor_of_q[std::size_t(hj.q_index)] = int(motors.size());
     hand_qpos[std::size_t(hj.q_index)] = add_motor(id(mjOBJ_JOINT, "hand/" + hj.name)).qpos;
   }
+  if (is_seed_mount_chain(hand)) {
+    for (int k = 0; k < 6 && std::size_t(k) < hand.mount_joints.size(); ++k) {
+      const double damping = hand.mount_joints[std::size_t(k)].damping;
+      if (damping > 0.0) damped_dofs.emplace_back(model->jnt_dofadr[id(mjOBJ_JOINT, "mount/" + std::to_string(k))], damping);
+    }
+  }
+  for (const gripper::Joint& hj : hand.joints) {
+    if (hj.type != JointType::Fixed && hj.damping > 0.0) {
+      damped_dofs.emplace_back(model->jnt_dofadr[id(mjOBJ_JOINT, "hand/" + hj.name)], hj.damping);
+    }
+  }
   for (const auto& a : gripper->description.actuated_joints) {
     QDGRASP_THROW_UNLESS(a.q_index >= 0 && motor_of_q[std::size_t(a.q_index)] >= 0, gripper->description_file,
                          ": actuated joint '", a.name, "' not found");
@@ -492,6 +499,7 @@ struct MujocoEvaluator::Workspace {
       d->qpos[mo.rotor_qpos] = 0.0;
       m->tendon_frictionloss[mo.tendon] = mo.force;
     }
+    for (const auto& [dof, damping] : scene.damped_dofs) d->qfrc_applied[dof] = -damping * d->qvel[dof];
     if (manifold) manifold->step(m, d);
     else mj_step(m, d);
     t.stepping += seconds_since(start);
