@@ -131,10 +131,6 @@ struct MujocoEvaluator::Scene {
   std::vector<Motor> motors;       // the six mount joints first, then the hand's moving joints (HandModel order)
   std::vector<int> motor_of_q;     // hand configuration entry -> motor, -1 if none
   std::vector<int> actuated_motor; // description's actuated joint -> motor
-  /// URDF joint damping, applied as pybullet does: a force -damping x velocity set before every
-  /// step (MuJoCo's own joint damping, integrated implicitly, stopped the Panda's fingers of
-  /// 10 g with their 0.3 N s / m: 6 grasps of 1,486 in a replay).
-  std::vector<std::pair<int, double>> damped_dofs;
   std::vector<int> hand_qpos;      // hand configuration entry -> qpos address, -1 for none
   std::vector<std::vector<double>> closing_targets;
 
@@ -400,17 +396,6 @@ MujocoEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     motor_of_q[std::size_t(hj.q_index)] = int(motors.size());
     hand_qpos[std::size_t(hj.q_index)] = add_motor(id(mjOBJ_JOINT, "hand/" + hj.name)).qpos;
   }
-  if (is_seed_mount_chain(hand)) {
-    for (int k = 0; k < 6 && std::size_t(k) < hand.mount_joints.size(); ++k) {
-      const double damping = hand.mount_joints[std::size_t(k)].damping;
-      if (damping > 0.0) damped_dofs.emplace_back(model->jnt_dofadr[id(mjOBJ_JOINT, "mount/" + std::to_string(k))], damping);
-    }
-  }
-  for (const gripper::Joint& hj : hand.joints) {
-    if (hj.type != JointType::Fixed && hj.damping > 0.0) {
-      damped_dofs.emplace_back(model->jnt_dofadr[id(mjOBJ_JOINT, "hand/" + hj.name)], hj.damping);
-    }
-  }
   for (const auto& a : gripper->description.actuated_joints) {
     QDGRASP_THROW_UNLESS(a.q_index >= 0 && motor_of_q[std::size_t(a.q_index)] >= 0, gripper->description_file,
                          ": actuated joint '", a.name, "' not found");
@@ -499,7 +484,6 @@ struct MujocoEvaluator::Workspace {
       d->qpos[mo.rotor_qpos] = 0.0;
       m->tendon_frictionloss[mo.tendon] = mo.force;
     }
-    for (const auto& [dof, damping] : scene.damped_dofs) d->qfrc_applied[dof] = -damping * d->qvel[dof];
     if (manifold) manifold->step(m, d);
     else mj_step(m, d);
     t.stepping += seconds_since(start);
