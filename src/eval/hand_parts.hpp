@@ -14,11 +14,6 @@
 
 namespace qdgrasp::eval::detail {
 
-/// The hand's links in pybullet's multibody order: depth first from the base, each link's
-/// children in the order of their joints in the URDF file (gripper::Joint::urdf_order; urdfdom
-/// sorts them by name). The solver visits the joint motors and limits in this order, and it does
-/// not converge in the protocol's 50 iterations, so the order shapes the grasps: the Barrett's
-/// file lists finger 3 before fingers 1 and 2, the Shadow's middle finger before the little one.
 /// Each hand link's children in pybullet's order (see pybullet_link_order).
 inline std::vector<std::vector<std::size_t>> pybullet_children(const gripper::HandModel& hand) {
   std::vector<std::vector<std::size_t>> children(hand.links.size());
@@ -32,6 +27,11 @@ inline std::vector<std::vector<std::size_t>> pybullet_children(const gripper::Ha
   return children;
 }
 
+/// The hand's links in pybullet's multibody order: depth first from the base, each link's
+/// children in the order of their joints in the URDF file (gripper::Joint::urdf_order; urdfdom
+/// sorts them by name). The solver visits the joint motors and limits in this order, and it does
+/// not converge in the protocol's 50 iterations, so the order shapes the grasps: the Barrett's
+/// file lists finger 3 before fingers 1 and 2, the Shadow's middle finger before the little one.
 inline std::vector<std::size_t> pybullet_link_order(const gripper::HandModel& hand) {
   const auto children = pybullet_children(hand);
   std::vector<std::size_t> order;
@@ -85,8 +85,6 @@ inline ShapeData shape_data(const gripper::Shape& shape) {
   return out;
 }
 
-/// The seed's mount chain (protocol 2): translation x, y, z then rotation x, y, z, identity
-/// origins. Returns true when the URDF's chain has exactly this form.
 /// pybullet's inertia of a link (protocol 2, 3.1; docs/fidelity.md causes 6 and 10): its shapes
 /// as Bullet shapes in the link's COM frame (`com_in_link`), with pybullet's margins and the
 /// compound's `compound_margin`, and Bullet's own calculateLocalInertia of what pybullet uses
@@ -96,6 +94,8 @@ inline ShapeData shape_data(const gripper::Shape& shape) {
 Vector3 pybullet_link_inertia(const std::vector<ShapeData>& shapes, const Isometry3& com_in_link, double mass,
                               double compound_margin, bool object = false);
 
+/// The seed's mount chain (protocol 2): translation x, y, z then rotation x, y, z, identity
+/// origins. Returns true when the URDF's chain has exactly this form.
 inline bool is_seed_mount_chain(const gripper::HandModel& hand) {
   if (hand.mount_joints.size() != 6) return false;
   for (std::size_t k = 0; k < 6; ++k) {

@@ -118,11 +118,10 @@ void delete_compound(btCompoundShape* compound) {
   delete compound;
 }
 
-/// The shape pybullet gives a link's collider: the compound of its shapes, except when the link
-/// has a single shape placed exactly at the link's COM frame, which pybullet uses directly
-/// (URDF2Bullet unwraps a one-child compound whose child transform is the identity). It matters
-/// for the inertia (below) and for collisions (a convex-convex pair instead of a compound pair,
-/// the shape's own contact-breaking threshold).
+/// The shape whose inertia pybullet gives a link: the compound of its shapes, except when the
+/// link has a single shape placed exactly at the link's COM frame, whose own inertia it takes
+/// (measured with getDynamicsInfo, below). The collider stays the compound (docs/fidelity.md,
+/// cause 10: the lone shape as collider changed no label against the seed).
 btCollisionShape* pybullet_link_shape(btCompoundShape& compound) {
   if (compound.getNumChildShapes() == 1 && compound.getChildTransform(0) == btTransform::getIdentity()) {
     return compound.getChildShape(0);
@@ -279,7 +278,7 @@ BulletEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
       l.limited = (j.type == JointType::Revolute || j.type == JointType::Prismatic) && j.lower <= j.upper;
       l.lower = j.lower;
       l.upper = j.upper;
-      l.damping = j.type == JointType::Fixed ? 0.0 : j.damping;
+      l.damping = j.damping;
     }
   }
   for (const LinkData& l : links) {
@@ -427,10 +426,8 @@ BulletEvaluator::Workspace::Workspace(const Scene& s) : scene(s), checker(s.coll
   // Bullet frame is its COM frame; joint data are expressed between COM frames).
   const int n = int(s.links.size());
   {
-    btCompoundShape* root_compound = make_compound({}, s.root.inertial, kUrdfMargin);
-    const btVector3 root_inertia = pybullet_inertia(*root_compound, s.root.mass);
-    delete_compound(root_compound);
-    hand = std::make_unique<btMultiBody>(n, btScalar(s.root.mass), root_inertia, true, false);
+    const Vector3 root_inertia = detail::pybullet_link_inertia({}, s.root.inertial, s.root.mass, kUrdfMargin);
+    hand = std::make_unique<btMultiBody>(n, btScalar(s.root.mass), bt(root_inertia), true, false);
   }
   hand->setBaseWorldTransform(bt(s.root.inertial));
   std::vector<btCompoundShape*> link_compounds(std::size_t(n), nullptr);
@@ -793,19 +790,12 @@ bool BulletEvaluator::results_depend_on_id() const { return scene_->options.doma
 
 Vector3 BulletEvaluator::inertia_of(const std::string& name) const {
   const Scene& s = *scene_;
-  btCompoundShape* compound = nullptr;
-  btVector3 inertia;
   if (name == "object") {
-    compound = s.object_compound();
-    inertia = pybullet_inertia(*compound, s.object->mass, false);
-  } else {
-    const auto it = std::find_if(s.links.begin(), s.links.end(), [&](const LinkData& l) { return l.name == name; });
-    QDGRASP_THROW_UNLESS(it != s.links.end(), "inertia_of: no link '", name, "' in ", s.gripper->description.name);
-    compound = make_compound(it->shapes, it->inertial, kUrdfMargin);
-    inertia = pybullet_inertia(*compound, it->mass);
+    return detail::pybullet_link_inertia(s.object_parts, Isometry3::Identity(), s.object->mass, 2.0 * kUrdfMargin, true);
   }
-  delete_compound(compound);
-  return eigen(inertia);
+  const auto it = std::find_if(s.links.begin(), s.links.end(), [&](const LinkData& l) { return l.name == name; });
+  QDGRASP_THROW_UNLESS(it != s.links.end(), "inertia_of: no link '", name, "' in ", s.gripper->description.name);
+  return detail::pybullet_link_inertia(it->shapes, it->inertial, it->mass, kUrdfMargin);
 }
 
 /// Steps the world once, timing it; false when the state went non-finite or ran away.

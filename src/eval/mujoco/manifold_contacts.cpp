@@ -126,6 +126,12 @@ bool reduce(std::array<Vertex, 4>& s, int& n, std::array<double, 4>& lambda) {
     const double v = vb * denom, u = vc * denom;
     out = a + v * ab + u * ac; idx = {ia, ib, ic}; w = {1 - v - u, v, u}; count = 3;
   };
+  // Keeps the vertices of the triangle's feature that holds the closest point.
+  const auto keep_feature = [&](const std::array<int, 3>& idx, const std::array<double, 3>& w, int count) {
+    if (count == 1) keep({idx[0]}, {1});
+    else if (count == 2) keep({idx[0], idx[1]}, {w[0], w[1]});
+    else keep({idx[0], idx[1], idx[2]}, {w[0], w[1], w[2]});
+  };
   if (n == 1) {
     lambda[0] = 1;
     return true;
@@ -145,9 +151,7 @@ bool reduce(std::array<Vertex, 4>& s, int& n, std::array<double, 4>& lambda) {
     std::array<double, 3> w;
     int count = 0;
     triangle(0, 1, 2, p, idx, w, count);
-    if (count == 1) keep({idx[0]}, {1});
-    else if (count == 2) keep({idx[0], idx[1]}, {w[0], w[1]});
-    else keep({idx[0], idx[1], idx[2]}, {w[0], w[1], w[2]});
+    keep_feature(idx, w, count);
     return true;
   }
   // Tetrahedron: the origin is inside unless a face separates it from the opposite vertex; the
@@ -173,9 +177,7 @@ bool reduce(std::array<Vertex, 4>& s, int& n, std::array<double, 4>& lambda) {
     if (p.squaredNorm() < best) best = p.squaredNorm(), best_idx = idx, best_w = w, best_count = count;
   }
   if (!outside) return false;
-  if (best_count == 1) keep({best_idx[0]}, {1});
-  else if (best_count == 2) keep({best_idx[0], best_idx[1]}, {best_w[0], best_w[1]});
-  else keep({best_idx[0], best_idx[1], best_idx[2]}, {best_w[0], best_w[1], best_w[2]});
+  keep_feature(best_idx, best_w, best_count);
   return true;
 }
 

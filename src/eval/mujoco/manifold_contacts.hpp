@@ -71,7 +71,6 @@ class ManifoldContacts {
   std::vector<int> hint_;  // per geom: a vertex of its hull, where a new pair's search starts
   std::unordered_map<std::int64_t, Manifold> pairs_;
   std::int64_t step_ = 0;
-  const mjData* data_ = nullptr;
 };
 
 /// Installs the replacement collision functions once per process (idempotent, thread-safe).
