@@ -80,6 +80,7 @@ endif()
 if(QDGRASP_WITH_MUJOCO AND QDGRASP_MUJOCO_INCLUDE AND QDGRASP_MUJOCO_LIBRARY)
   set(QDGRASP_MUJOCO_SOURCES eval/mujoco/mujoco_evaluator.cpp eval/mujoco/manifold_contacts.cpp)
   set(QDGRASP_MUJOCO_TARGET ${QDGRASP_MUJOCO_LIBRARY})
+  set(QDGRASP_MUJOCO_TARGET ${QDGRASP_MUJOCO_LIBRARY} PARENT_SCOPE)  # tests/ builds the internals' test
 else()
   set(QDGRASP_MUJOCO_SOURCES eval/mujoco/unavailable.cpp)
   set(QDGRASP_MUJOCO_TARGET "")

@@ -59,6 +59,17 @@ target_link_libraries(qdgrasp_test_eval PRIVATE qdgrasp::eval qdgrasp_catch_main
 target_compile_definitions(qdgrasp_test_eval PRIVATE
   QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_eval)
+# The MuJoCo back-end's internals (its support search), with MuJoCo only.
+if(QDGRASP_MUJOCO_TARGET)
+  add_executable(qdgrasp_test_mujoco_internals eval/test_manifold_contacts.cpp)
+  target_include_directories(qdgrasp_test_mujoco_internals PRIVATE ${PROJECT_SOURCE_DIR}/src/eval/mujoco)
+  target_include_directories(qdgrasp_test_mujoco_internals SYSTEM PRIVATE ${QDGRASP_MUJOCO_INCLUDE})
+  target_link_libraries(qdgrasp_test_mujoco_internals PRIVATE qdgrasp::eval ${QDGRASP_MUJOCO_TARGET} qdgrasp_catch_main
+    qdgrasp_program_options)
+  target_compile_definitions(qdgrasp_test_mujoco_internals PRIVATE
+    QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
+  catch_discover_tests(qdgrasp_test_mujoco_internals)
+endif()
 
 # Priors: the pose formulas (golden values of protocol 6.3 and 6.5).
 add_executable(qdgrasp_test_prior prior/test_pose_formulas.cpp prior/test_genome.cpp prior/test_priors.cpp)

@@ -14,11 +14,11 @@
 // What MuJoCo expresses differently (docs/evaluator.md, "MuJoCo"):
 // - pybullet's motors are velocity constraints solved with the contacts (target velocity
 //   kp (q* - q) / dt + (1 - kd) v, clamped to the max velocity; impulse at most force x dt), so a
-//   blocked finger squeezes with all its force. MuJoCo has no such actuator; each motor is built
-//   from MuJoCo parts with the same meaning: a rotor (a body of its own on a slide joint, whose
-//   armature no force can move) set to the target velocity every step, and a fixed tendon
-//   (joint - rotor) whose dry friction is the motor's force. The solver then drives the joint to
-//   the target velocity with at most that force, jointly with the contacts.
+//   blocked finger squeezes with all its force. MuJoCo has no such actuator; each motor is the
+//   joint's dry friction (a constraint row with a force bound), whose force is the motor's and
+//   whose reference velocity is moved from 0 to the motor's target before every solve. The solver
+//   then drives the joint to the target velocity with at most that force, jointly with the
+//   contacts.
 // - Bullet's convex hulls carry a 1 mm collision margin that widens them (its boxes and spheres
 //   keep their size), so a hull meets a hull 2 mm apart and a box 1 mm apart; here each pair's
 //   contact acts below the same distance (MujocoSettings::hull_margin per hull), and a contact
@@ -46,8 +46,13 @@ namespace qdgrasp::eval {
 struct MujocoSettings {
   std::string solver = "newton";   // newton | cg | pgs
   std::string cone = "elliptic";   // elliptic | pyramidal (pyramidal lost a handle grasp in the probe of issue 19)
-  int iterations = 100;            // constraint solver iterations
-  double tolerance = 1e-8;         // solver tolerance
+  /// Newton iterations per step, at most. 2: Bullet's own solver is not converged either (the
+  /// protocol's 50 sequential-impulse iterations), and on real-run replays of the Panda, Allegro
+  /// and Barrett 2 came closest to Bullet's labels over all three (converged, the Allegro's
+  /// fitness agreement fell to 79%; 1 iteration, the Panda's to 76%; docs/evaluator.md), at about
+  /// 0.6-0.7x a converged step's cost.
+  int iterations = 2;
+  double tolerance = 1e-8;         // solver tolerance (relative to the model's mean inertia)
   int noslip_iterations = 0;       // MuJoCo's noslip post-solve (0 = off)
   /// Scales the sliding friction of every hand-object contact (the protocol's combined
   /// coefficient times this): a calibration between the engines' friction models. With Bullet's

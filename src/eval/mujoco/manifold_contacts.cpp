@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
+
+#include "qdgrasp/common/error.hpp"
 
 namespace qdgrasp::eval::detail {
 
@@ -23,15 +26,12 @@ struct Convex {
   int type = mjGEOM_MESH;
   Vector3 pos;
   Matrix3 rot;
-  const float* verts = nullptr;  // mesh: the hull's vertices in the geom frame
-  const int* start = nullptr;    // mesh: vertex i's neighbours are adjacent[start[i] .. start[i + 1])
-  const int* adjacent = nullptr;
+  const ClimbGraph* graph = nullptr;  // mesh: its hull's vertices in the geom frame
   int* hint = nullptr;           // mesh: where the hill climb starts (the last support vertex)
   Vector3 half = Vector3::Zero();  // box
   double radius = 0.0;             // sphere
 
-  Convex(const mjModel* m, const mjData* d, int g, const std::vector<std::vector<int>>& starts,
-         const std::vector<std::vector<int>>& neighbours, int& climb_start)
+  Convex(const mjModel* m, const mjData* d, int g, const std::vector<ClimbGraph>& graphs, int& climb_start)
       : type(m->geom_type[g]) {
     pos = Vector3(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
     for (int r = 0; r < 3; ++r) {
@@ -39,10 +39,7 @@ struct Convex {
     }
     const mjtNum* size = m->geom_size + 3 * g;
     if (type == mjGEOM_MESH) {
-      const int mesh = m->geom_dataid[g];
-      verts = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
-      start = starts[std::size_t(mesh)].data();
-      adjacent = neighbours[std::size_t(mesh)].data();
+      graph = &graphs[std::size_t(m->geom_dataid[g])];
       hint = &climb_start;
     } else if (type == mjGEOM_BOX) {
       half = Vector3(size[0], size[1], size[2]);
@@ -55,18 +52,10 @@ struct Convex {
     const Vector3 l = rot.transpose() * dir;
     Vector3 p = Vector3::Zero();
     if (type == mjGEOM_MESH) {
-      const auto dot = [&](int i) { return l.x() * verts[3 * i] + l.y() * verts[3 * i + 1] + l.z() * verts[3 * i + 2]; };
-      int best = *hint;
-      double best_dot = dot(best);
-      for (bool moved = true; moved;) {
-        moved = false;
-        for (int k = start[best]; k < start[best + 1]; ++k) {
-          const double s = dot(adjacent[k]);
-          if (s > best_dot) best_dot = s, best = adjacent[k], moved = true;
-        }
-      }
+      const int best = climb(*graph, l, *hint);
       *hint = best;
-      p = Vector3(verts[3 * best], verts[3 * best + 1], verts[3 * best + 2]);
+      const double* v = graph->vertices.data() + 3 * best;
+      p = Vector3(v[0], v[1], v[2]);
     } else if (type == mjGEOM_BOX) {
       p = Vector3(l.x() >= 0 ? half.x() : -half.x(), l.y() >= 0 ? half.y() : -half.y(), l.z() >= 0 ? half.z() : -half.z());
     }
@@ -253,6 +242,73 @@ int dispatch(const mjModel* m, const mjData* d, mjContact* con, int g1, int g2, 
 
 }  // namespace
 
+ClimbGraph climb_graph(const float* vertices, int vertex_count, const int* faces, int face_count) {
+  const auto point = [&](int i) { return Vector3(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]); };
+  // Each edge with the far vertices of the (two) triangles that share it.
+  std::map<std::pair<int, int>, std::vector<int>> far;
+  for (int t = 0; t < face_count; ++t) {
+    for (int e = 0; e < 3; ++e) {
+      const int a = faces[3 * t + e], b = faces[3 * t + (e + 1) % 3], c = faces[3 * t + (e + 2) % 3];
+      far[{std::min(a, b), std::max(a, b)}].push_back(c);
+    }
+  }
+  // An edge between two triangles of one flat face (a fan of a triangulated polygon) is no edge
+  // of the polytope: the far vertex of each lies in the other's plane (within kFlat). Dropping
+  // them keeps the polytope's own edges, on which a local maximum is the maximum; a vertex inside
+  // a flat face keeps none and leaves the graph (it never beats the face's corners by more than
+  // kFlat).
+  constexpr double kFlat = 1e-9;  // m: below the float rounding of a mesh's coordinates
+  const auto in_plane = [&](int a, int b, int c, int other) {
+    const Vector3 n = (point(b) - point(a)).cross(point(c) - point(a));
+    const double len = n.norm();
+    return len > 0 && std::abs(n.dot(point(other) - point(a))) <= kFlat * len;
+  };
+  std::vector<std::vector<int>> adjacent{std::size_t(vertex_count)};
+  for (const auto& [edge, opposite] : far) {
+    const auto [a, b] = edge;
+    const bool flat = opposite.size() == 2 && in_plane(a, b, opposite[0], opposite[1]) && in_plane(a, b, opposite[1], opposite[0]);
+    if (flat) continue;
+    adjacent[std::size_t(a)].push_back(b);
+    adjacent[std::size_t(b)].push_back(a);
+  }
+  // The graph's vertices, renumbered contiguously (the hull's own; interior points are dropped).
+  std::vector<int> index(std::size_t(vertex_count), -1);
+  ClimbGraph g;
+  for (int i = 0; i < vertex_count; ++i) {
+    if (adjacent[std::size_t(i)].empty()) continue;
+    index[std::size_t(i)] = int(g.vertices.size() / 3);
+    for (int k = 0; k < 3; ++k) g.vertices.push_back(vertices[3 * i + k]);
+  }
+  // MuJoCo computes the hull faces of every mesh it collides (a degenerate hull fails to compile).
+  QDGRASP_THROW_UNLESS(!g.vertices.empty(), "MuJoCo back-end: a mesh of ", vertex_count, " vertices has no hull faces");
+  g.start.push_back(0);
+  for (int i = 0; i < vertex_count; ++i) {
+    if (index[std::size_t(i)] < 0) continue;
+    for (const int j : adjacent[std::size_t(i)]) g.neighbours.push_back(index[std::size_t(j)]);
+    g.start.push_back(int(g.neighbours.size()));
+  }
+  return g;
+}
+
+int climb(const ClimbGraph& g, const Eigen::Vector3d& dir, int from) {
+  const double* v = g.vertices.data();
+  const auto dot = [&](int i) { return dir.x() * v[3 * i] + dir.y() * v[3 * i + 1] + dir.z() * v[3 * i + 2]; };
+  int best = from;
+  double best_dot = dot(best);
+  for (int at = -1; at != best;) {
+    // The neighbours of `at`, the vertex this round started from (not of a better one found on
+    // the way, whose list the next round scans).
+    at = best;
+    const int end = g.start[std::size_t(at) + 1];
+    for (int k = g.start[std::size_t(at)]; k < end; ++k) {
+      const int n = g.neighbours[std::size_t(k)];
+      const double s = dot(n);
+      if (s > best_dot) best_dot = s, best = n;
+    }
+  }
+  return best;
+}
+
 ManifoldContacts::ManifoldContacts(const mjModel* m, int object_body, double hull_skin, double hand_margin,
                                    double object_margin) {
   // Per body, the AABB of its shapes in its inertial frame (Bullet's link frame).
@@ -297,41 +353,17 @@ ManifoldContacts::ManifoldContacts(const mjModel* m, int object_body, double hul
     const Vector3 centre = 0.5 * (l + h);
     body_threshold[std::size_t(b)] = kBreakingFactor * (0.5 * (h - l).norm() + centre.norm());
   }
-  // The hulls' vertex adjacency, from MuJoCo's faces of each mesh (its convex hull).
-  neighbour_start_.resize(std::size_t(m->nmesh));
-  neighbours_.resize(std::size_t(m->nmesh));
-  std::vector<int> first_vertex(std::size_t(m->nmesh), 0);
+  graphs_.reserve(std::size_t(m->nmesh));
   for (int mesh = 0; mesh < m->nmesh; ++mesh) {
-    const int nv = m->mesh_vertnum[mesh];
-    std::vector<std::vector<int>> adj{std::size_t(nv)};
-    const int* f = m->mesh_face + 3 * m->mesh_faceadr[mesh];
-    for (int t = 0; t < m->mesh_facenum[mesh]; ++t) {
-      for (int e = 0; e < 3; ++e) {
-        const int a = f[3 * t + e], b = f[3 * t + (e + 1) % 3];
-        adj[std::size_t(a)].push_back(b);
-        adj[std::size_t(b)].push_back(a);
-      }
-    }
-    if (m->mesh_facenum[mesh] > 0) first_vertex[std::size_t(mesh)] = f[0];
-    auto& st = neighbour_start_[std::size_t(mesh)];
-    auto& nb = neighbours_[std::size_t(mesh)];
-    st.push_back(0);
-    for (auto& a : adj) {
-      std::sort(a.begin(), a.end());
-      a.erase(std::unique(a.begin(), a.end()), a.end());
-      nb.insert(nb.end(), a.begin(), a.end());
-      st.push_back(int(nb.size()));
-    }
+    graphs_.push_back(climb_graph(m->mesh_vert + 3 * m->mesh_vertadr[mesh], m->mesh_vertnum[mesh],
+                                  m->mesh_face + 3 * m->mesh_faceadr[mesh], m->mesh_facenum[mesh]));
   }
   hint_.assign(std::size_t(m->ngeom), 0);
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_type[g] == mjGEOM_MESH) hint_[std::size_t(g)] = first_vertex[std::size_t(m->geom_dataid[g])];
-  }
   threshold_.resize(std::size_t(m->ngeom));
   for (int g = 0; g < m->ngeom; ++g) threshold_[std::size_t(g)] = body_threshold[std::size_t(m->geom_bodyid[g])];
 }
 
-void ManifoldContacts::step(const mjModel* m, mjData* d) {
+void ManifoldContacts::step1(const mjModel* m, mjData* d) {
   ++step_;
   active = this;
   active_data = d;
@@ -341,7 +373,7 @@ void ManifoldContacts::step(const mjModel* m, mjData* d) {
       active_data = nullptr;
     }
   } reset;
-  mj_step(m, d);
+  mj_step1(m, d);
 }
 
 int ManifoldContacts::collide(const mjModel* m, const mjData* d, mjContact* con, int g1, int g2, mjtNum margin) {
@@ -350,8 +382,8 @@ int ManifoldContacts::collide(const mjModel* m, const mjData* d, mjContact* con,
   if (inserted) mf.climb_start = {hint_[std::size_t(g1)], hint_[std::size_t(g2)]};
   if (mf.last_step != step_ && mf.last_step != step_ - 1) mf.count = 0;  // the pair was apart: a new manifold
   mf.last_step = step_;
-  const Convex A(m, d, g1, neighbour_start_, neighbours_, mf.climb_start[0]);
-  const Convex B(m, d, g2, neighbour_start_, neighbours_, mf.climb_start[1]);
+  const Convex A(m, d, g1, graphs_, mf.climb_start[0]);
+  const Convex B(m, d, g2, graphs_, mf.climb_start[1]);
   const double skins = skin_[std::size_t(g1)] + skin_[std::size_t(g2)];
   const double threshold = std::min(threshold_[std::size_t(g1)], threshold_[std::size_t(g2)]);
 

@@ -31,6 +31,22 @@
 
 namespace qdgrasp::eval::detail {
 
+/// A hull's vertices as the support search climbs them: the polytope's vertices (MuJoCo's hull
+/// minus points inside a flat face), contiguous, and each one's neighbours along the polytope's
+/// edges (a fan triangulation's diagonals across a flat face are left out: on a cap of many
+/// vertices they made hubs of 20-50 neighbours that every climb step scanned).
+struct ClimbGraph {
+  std::vector<double> vertices;  // x, y, z per vertex, the mesh's frame
+  std::vector<int> start;        // vertex i's neighbours are neighbours[start[i] .. start[i + 1])
+  std::vector<int> neighbours;
+};
+
+/// The climbing graph of a convex hull given as MuJoCo stores it (float vertices, triangles).
+[[nodiscard]] ClimbGraph climb_graph(const float* vertices, int vertex_count, const int* faces, int face_count);
+
+/// The vertex of g farthest along dir (g's frame), by steepest ascent from vertex `from`.
+[[nodiscard]] int climb(const ClimbGraph& g, const Eigen::Vector3d& dir, int from);
+
 /// The manifold state of one mjData (one workspace): per geom pair up to four points.
 class ManifoldContacts {
  public:
@@ -43,8 +59,9 @@ class ManifoldContacts {
   /// Forget every manifold (a new evaluation starts from a clean contact state).
   void clear() noexcept { pairs_.clear(); }
 
-  /// Runs one mj_step with this manifold state serving d's collision calls.
-  void step(const mjModel* m, mjData* d);
+  /// Runs mj_step1 (positions, collisions, constraint rows) with this manifold state serving d's
+  /// collision calls; the caller finishes the step with mj_step2.
+  void step1(const mjModel* m, mjData* d);
 
   /// The collision function: writes up to four contacts for g1, g2 into con, returns how many.
   int collide(const mjModel* m, const mjData* d, mjContact* con, int g1, int g2, mjtNum margin);
@@ -64,10 +81,9 @@ class ManifoldContacts {
   };
   std::vector<double> threshold_;  // per geom: its body's contact-breaking threshold (m)
   std::vector<double> skin_;       // per geom: Bullet's margin around the exact shape (hulls only)
-  /// Per mesh, the hull's vertex adjacency (from MuJoCo's hull faces), compressed: the support
-  /// point is found by hill climbing from the last one (a local maximum on a convex hull is the
-  /// maximum), not by a scan of every vertex.
-  std::vector<std::vector<int>> neighbour_start_, neighbours_;
+  /// Per mesh, its hull's climbing graph: the support point is found by hill climbing from the
+  /// last one (a local maximum on a convex polytope is the maximum), not by a scan of every vertex.
+  std::vector<ClimbGraph> graphs_;
   std::vector<int> hint_;  // per geom: a vertex of its hull, where a new pair's search starts
   std::unordered_map<std::int64_t, Manifold> pairs_;
   std::int64_t step_ = 0;

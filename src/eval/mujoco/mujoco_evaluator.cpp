@@ -95,19 +95,19 @@ void install_handlers() {
 }
 
 /// One joint motor (pybullet's POSITION_CONTROL: protocol 2, src/eval/protocol.hpp), built as a
-/// velocity constraint with a force bound inside MuJoCo's solver: a rotor (a body of its own on a
-/// slide joint, with so much armature that no force changes its speed) is set to the motor's
-/// target velocity every step, and a fixed tendon (joint - rotor) with dry friction equal to the
-/// motor's force couples the joint to it. The solver then drives the joint to the target velocity
-/// with at most that force, jointly with the contacts, as Bullet solves its motor constraint.
+/// velocity constraint with a force bound inside MuJoCo's solver: the joint's dry friction
+/// (frictionloss, a constraint row that drives the joint's velocity to zero with at most that
+/// force) is the motor's force, and before the solver runs, the row's reference is moved from
+/// velocity 0 to the motor's target velocity (Workspace::step). The solver then drives the joint
+/// to the target velocity with at most that force, jointly with the contacts, as Bullet solves its
+/// motor constraint. (A first build coupled each joint by a tendon to a rotor body of huge
+/// armature turning at the target velocity: the same row, but a degree of freedom more per motor
+/// (8 on the Panda, 22 on the Allegro), whose square the Newton solver's Cholesky updates grow
+/// with, and a mean inertia of 1e8 that scaled the solver's tolerance away: docs/evaluator.md.)
 struct Motor {
   int dof = -1, qpos = -1;            // the driven joint
-  int rotor_dof = -1, rotor_qpos = -1;
-  int tendon = -1;
   double kp = 0.0, kd = 1.0, target = 0.0, max_velocity = std::numeric_limits<double>::infinity(), force = 0.0;
 };
-
-constexpr double kRotorArmature = 1e9;
 
 }  // namespace
 
@@ -239,11 +239,17 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     x << "<body name=\"mount/base\">\n";
     w.inertial(com, mass, pybullet_link_inertia({}, com, mass, kUrdfMargin));
   }
-  const auto joint = [&](const std::string& name, JointType type, const Vector3& axis, bool limited, double lo, double hi) {
+  // A driven joint carries its motor's row (Motor): a dry friction whose force the step sets.
+  const auto joint = [&](const std::string& name, JointType type, const Vector3& axis, bool limited, double lo, double hi,
+                         bool driven) {
     x << "<joint name=\"" << xml_escape(name) << "\" type=\"" << (type == JointType::Prismatic ? "slide" : "hinge") << "\" axis=\"";
     w.vec(axis);
     x << '"';
     if (limited) x << " limited=\"true\" range=\"" << lo << ' ' << hi << '"';
+    if (driven) {
+      x << " frictionloss=\"1\" solreffriction=\"" << motor_timeconst << " 1\" solimpfriction=\"" << set.solimp_dmin << ' '
+        << set.solimp_dmax << ' ' << set.solimp_width << '"';
+    }
     x << "/>\n";
   };
   const auto geoms = [&](std::size_t l) {
@@ -267,7 +273,8 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     Isometry3 com;
     mount_link(std::size_t(k) + 1, mass, com);
     x << "<body name=\"mount/" << k << "\">\n";
-    joint("mount/" + std::to_string(k), k < 3 ? JointType::Prismatic : JointType::Revolute, Vector3::Unit(k % 3), false, 0, 0);
+    joint("mount/" + std::to_string(k), k < 3 ? JointType::Prismatic : JointType::Revolute, Vector3::Unit(k % 3), false, 0, 0,
+          true);
     w.inertial(com, mass, pybullet_link_inertia({}, com, mass, kUrdfMargin));
   }
   // The hand's links, depth first from the base (links[0], on mount joint 5).
@@ -278,7 +285,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
     x << "<body name=\"" << xml_escape("hand/" + link.name) << '"';
     if (l == 0) {
       x << ">\n";
-      joint("mount/5", JointType::Revolute, Vector3::UnitZ(), false, 0, 0);
+      joint("mount/5", JointType::Revolute, Vector3::UnitZ(), false, 0, 0, true);
     } else {
       const gripper::Joint& j = hand.joints[std::size_t(link.parent_joint)];
       w.pose(j.origin);
@@ -286,7 +293,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
       if (j.type != JointType::Fixed) {
         // pybullet limits a joint only when lower <= upper, never a continuous one (protocol 2).
         const bool limited = (j.type == JointType::Revolute || j.type == JointType::Prismatic) && j.lower <= j.upper;
-        joint("hand/" + j.name, j.type, j.axis, limited, j.lower, j.upper);
+        joint("hand/" + j.name, j.type, j.axis, limited, j.lower, j.upper, j.q_index >= 0);
       }
     }
     const double mass = link.has_inertial ? link.mass : 1.0;
@@ -297,23 +304,7 @@ std::string write_mjcf(const gripper::Gripper& g, const geometry::ObjectModel& o
   };
   link_body(link_body, 0);
   for (int k = 0; k < 6; ++k) x << "</body>\n";  // mount/4 .. mount/0 and mount/base
-  // The motors' rotors and couplings (Motor): the six mount joints, then the hand's moving joints.
-  std::vector<std::string> driven;
-  for (int k = 0; k < 6; ++k) driven.push_back("mount/" + std::to_string(k));
-  for (const gripper::Joint& j : hand.joints) {
-    if (j.type != JointType::Fixed && j.q_index >= 0) driven.push_back("hand/" + j.name);
-  }
-  for (std::size_t i = 0; i < driven.size(); ++i) {
-    x << "<body name=\"rotor/" << i << "\"><joint name=\"rotor/" << i << "\" type=\"slide\" axis=\"1 0 0\" armature=\""
-      << kRotorArmature << "\"/><inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"1 1 1\"/></body>\n";
-  }
-  x << "</worldbody>\n<tendon>\n";
-  for (std::size_t i = 0; i < driven.size(); ++i) {
-    x << "<fixed name=\"motor/" << i << "\" frictionloss=\"1\" solreffriction=\"" << motor_timeconst << " 1\" solimpfriction=\""
-      << set.solimp_dmin << ' ' << set.solimp_dmax << ' ' << set.solimp_width << "\"><joint joint=\"" << xml_escape(driven[i])
-      << "\" coef=\"1\"/><joint joint=\"rotor/" << i << "\" coef=\"-1\"/></fixed>\n";
-  }
-  x << "</tendon>\n</mujoco>\n";
+  x << "</worldbody>\n</mujoco>\n";
   return x.str();
 }
 
@@ -379,11 +370,6 @@ MujocoEvaluator::Scene::Scene(std::shared_ptr<const gripper::Gripper> g, std::sh
     Motor m;
     m.dof = model->jnt_dofadr[j];
     m.qpos = model->jnt_qposadr[j];
-    const std::string i = std::to_string(motors.size());
-    const int rotor = id(mjOBJ_JOINT, "rotor/" + i);
-    m.rotor_dof = model->jnt_dofadr[rotor];
-    m.rotor_qpos = model->jnt_qposadr[rotor];
-    m.tendon = id(mjOBJ_TENDON, "motor/" + i);
     m.force = default_force;
     motors.push_back(m);
     return m;
@@ -413,6 +399,7 @@ struct MujocoEvaluator::Workspace {
   mjData* d = nullptr;
   CollisionChecker checker;
   std::vector<Motor> motors;
+  std::vector<double> target_velocity;  // per dof: its motor's target velocity this step (Motor)
   Isometry3 base = Isometry3::Identity();  // the grasp pose: the simulation's frame in the COM frame
   int bad_steps = 0;                        // MuJoCo's warnings before this evaluation
   std::unique_ptr<detail::ManifoldContacts> manifold;  // MujocoSettings::contacts == "manifold"
@@ -421,6 +408,7 @@ struct MujocoEvaluator::Workspace {
     m = mj_copyModel(nullptr, s.model);
     d = mj_makeData(m);
     QDGRASP_THROW_UNLESS(m != nullptr && d != nullptr, "MujocoEvaluator: MuJoCo could not allocate a workspace");
+    target_velocity.assign(std::size_t(m->nv), 0.0);
     if (s.settings.contacts == "manifold") {
       manifold = std::make_unique<detail::ManifoldContacts>(m, s.object_body, s.settings.hull_margin, kUrdfMargin,
                                                             2.0 * kUrdfMargin);
@@ -475,17 +463,23 @@ struct MujocoEvaluator::Workspace {
     const auto start = Clock::now();
     const double dt = m->opt.timestep;
     // pybullet's motors (Motor): the target velocity kp (q* - q) / dt + v + kd (0 - v), clamped to
-    // the max velocity (btMultiBodyJointMotor), becomes the rotor's velocity; the force bound the
-    // coupling's friction.
+    // the max velocity (btMultiBodyJointMotor), and the force bound, the joint's dry friction.
     for (const Motor& mo : motors) {
       const double v = d->qvel[mo.dof];
-      d->qvel[mo.rotor_dof] = std::clamp(mo.kp * (mo.target - d->qpos[mo.qpos]) / dt + v + mo.kd * (0.0 - v),
-                                         -mo.max_velocity, mo.max_velocity);
-      d->qpos[mo.rotor_qpos] = 0.0;
-      m->tendon_frictionloss[mo.tendon] = mo.force;
+      target_velocity[std::size_t(mo.dof)] =
+          std::clamp(mo.kp * (mo.target - d->qpos[mo.qpos]) / dt + v + mo.kd * (0.0 - v), -mo.max_velocity, mo.max_velocity);
+      m->dof_frictionloss[mo.dof] = mo.force;
     }
-    if (manifold) manifold->step(m, d);
-    else mj_step(m, d);
+    // Positions, collisions and the constraint rows (with the manifold serving the collision
+    // calls), then each motor row's reference moved to its target velocity: MuJoCo's reference
+    // of a friction row is -B v, the motor's -B (v - v*) (mj_referenceConstraint), then the solver
+    // and the integration (mj_step1 + mj_step2 is mj_step).
+    if (manifold) manifold->step1(m, d);
+    else mj_step1(m, d);
+    for (int i = 0; i < d->nefc; ++i) {
+      if (d->efc_type[i] == mjCNSTR_FRICTION_DOF) d->efc_aref[i] += d->efc_KBIP[4 * i + 1] * target_velocity[std::size_t(d->efc_id[i])];
+    }
+    mj_step2(m, d);
     t.stepping += seconds_since(start);
     ++t.steps;
     if (t.trace != nullptr) {
