@@ -8,8 +8,8 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <limits>
 #include <cstring>
-#include <filesystem>
 #include <random>
 #include <sstream>
 #include <string>
@@ -41,20 +41,25 @@ struct Model {
   Model& operator=(const Model&) = delete;
 };
 
+/// Mesh `mesh` of m as the support search climbs it.
+eval::detail::ClimbGraph graph_of(const mjModel* m, int mesh) {
+  return eval::detail::climb_graph(m->mesh_vert + 3 * m->mesh_vertadr[mesh], m->mesh_vertnum[mesh],
+                                   m->mesh_face + 3 * m->mesh_faceadr[mesh], m->mesh_facenum[mesh]);
+}
+
 /// The largest shortfall (m) of the climb against a scan of every vertex, over random directions,
 /// each climb starting where the last one ended (as the manifold's searches do).
 double worst_shortfall(const mjModel* m, int mesh, int directions) {
   const float* v = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
   const int n = m->mesh_vertnum[mesh];
-  const eval::detail::ClimbGraph g =
-      eval::detail::climb_graph(v, n, m->mesh_face + 3 * m->mesh_faceadr[mesh], m->mesh_facenum[mesh]);
+  const eval::detail::ClimbGraph g = graph_of(m, mesh);
   std::mt19937 rng(7);
   std::normal_distribution<double> normal;
   double worst = 0;
   int from = 0;
   for (int t = 0; t < directions; ++t) {
     const Eigen::Vector3d d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
-    double best = -INFINITY;
+    double best = -std::numeric_limits<double>::infinity();
     for (int i = 0; i < n; ++i) best = std::max(best, d.x() * v[3 * i] + d.y() * v[3 * i + 1] + d.z() * v[3 * i + 2]);
     from = eval::detail::climb(g, d, from);
     const double* p = g.vertices.data() + 3 * from;
@@ -85,9 +90,7 @@ TEST_CASE("MuJoCo: the support search climbs to the farthest vertex of a hull", 
                     box.str() + "\"/></asset><worldbody><geom type=\"mesh\" mesh=\"c\"/><geom type=\"mesh\" mesh=\"b\"/>"
                     "</worldbody></mujoco>");
   for (int mesh = 0; mesh < model.m->nmesh; ++mesh) {
-    const eval::detail::ClimbGraph g = eval::detail::climb_graph(
-        model.m->mesh_vert + 3 * model.m->mesh_vertadr[mesh], model.m->mesh_vertnum[mesh],
-        model.m->mesh_face + 3 * model.m->mesh_faceadr[mesh], model.m->mesh_facenum[mesh]);
+    const eval::detail::ClimbGraph g = graph_of(model.m, mesh);
     // The polytope's own vertices only (the cylinder's 128 rim points, the box's 8 corners), each
     // with few neighbours: the caps' fan diagonals are left out.
     CHECK(g.vertices.size() / 3 == (mesh == 0 ? 128u : 8u));
