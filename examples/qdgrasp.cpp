@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -229,10 +230,13 @@ int run(const io::RunConfig& rc, const std::string& out) {
     const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
     const double eta = rate > 0 ? double(config.budget > s.evaluations ? config.budget - s.evaluations : 0) / rate : 0.0;
     const std::string cov = reference ? ", cvg " + std::to_string(cvg.cvg()) : std::string();
-    std::fprintf(stderr, "%sgeneration %zu: %zu / %zu valid evaluations (%zu in all), %.0f evals/s, %zu successes "
-                 "(%zu robust) in %zu cells%s, ETA %.0f s%s",
-                 tty ? "\r" : "", s.generation, s.evaluations, config.budget, s.evaluations_all, rate, s.successes,
-                 s.robust, s.success_cells, cov.c_str(), eta, tty ? "   " : "\n");
+    // The budget counts valid evaluations and is checked after a generation, as the seed's loop
+    // does (protocol 10: stop once n_eval > budget), so a run makes up to a batch more than asked.
+    std::fprintf(stderr, "%sgeneration %zu: %zu valid evaluations (budget %zu%s; %zu in all), %.0f evals/s, %zu "
+                 "successes (%zu robust) in %zu cells%s, ETA %.0f s%s",
+                 tty ? "\r" : "", s.generation, s.evaluations, config.budget,
+                 s.evaluations > config.budget ? ", passed: the run ends with this generation" : "",
+                 s.evaluations_all, rate, s.successes, s.robust, s.success_cells, cov.c_str(), eta, tty ? "   " : "\n");
     return !g_stop.load();
   };
   const pipeline::IterationStats last = search.run(observer, on_evaluations);
@@ -258,6 +262,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"engine", rc.engine},
       {"seed", config.seed},
       {"budget", config.budget},
+      {"budget_means", "valid evaluations; the run stops after the first generation that passes the budget "
+                       "(evaluations > budget), as the seed's loop does, so 'evaluations' exceeds it by up to a batch"},
       {"interrupted", g_stop.load()},
       {"generations", last.generation},
       {"evaluations", last.evaluations},
@@ -290,15 +296,17 @@ int run(const io::RunConfig& rc, const std::string& out) {
                  "coverage.svg", "heatmap.png", "nu_hist.png", "scene.glb"}}};
   if (evaluations) summary["files"].push_back("evaluations.csv");
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
-  std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations in %.1f s; dataset in %s\n", last.successes,
-              last.robust, last.evaluations, last.wall_seconds, fs::absolute(dir).string().c_str());
+  std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations (budget %zu; the run "
+              "stops after the first generation that passes it) in %.1f s; dataset in %s\n",
+              last.successes, last.robust, last.evaluations, config.budget, last.wall_seconds,
+              fs::absolute(dir).string().c_str());
   return g_stop.load() ? 130 : 0;
 }
 
 struct EvaluateOptions {
   std::string hand = "builtin:parallel";
   std::string object = "builtin:mug";
-  std::string assets = "../shared/assets";
+  std::string assets = pipeline::default_assets_dir();
   std::vector<double> pose;
   std::string frame = "mesh";
   int synergy = 0;
@@ -509,16 +517,31 @@ int export_run(const std::string& run_dir, const std::string& format, std::strin
 }
 
 int list(const std::string& assets) {
-  std::printf("hands: builtin:parallel");
+  // A preset is usable when its URDF resolves under the assets folder; say why when it is not.
+  std::printf("assets folder: %s\nhands:\n  builtin:parallel  usable (built in)\n",
+              assets.empty() ? "none (set QDGRASP_ASSETS or pass --assets)" : assets.c_str());
+  std::vector<std::string> presets;
   for (const auto& entry : fs::directory_iterator(gripper::preset_directory())) {
-    if (entry.path().extension() == ".yaml") std::printf(", %s", entry.path().stem().string().c_str());
+    if (entry.path().extension() == ".yaml") presets.push_back(entry.path().stem().string());
   }
-  std::printf(" (presets need --assets %s)\nobjects:", assets.c_str());
-  for (const auto& name : geometry::builtin_object_names()) std::printf(" builtin:%s", name.c_str());
-  if (fs::is_directory(fs::path(assets) / "objects")) {
-    for (const auto& entry : fs::directory_iterator(fs::path(assets) / "objects")) {
-      std::printf(" %s", entry.path().filename().string().c_str());
+  std::sort(presets.begin(), presets.end());
+  for (const auto& name : presets) {
+    try {
+      (void)pipeline::resolve_gripper(name, assets);
+      std::printf("  %-16s  usable\n", name.c_str());
+    } catch (const std::exception& e) {
+      std::printf("  %-16s  not usable: %s\n", name.c_str(), e.what());
     }
+  }
+  std::printf("objects:");
+  for (const auto& name : geometry::builtin_object_names()) std::printf(" builtin:%s", name.c_str());
+  if (!assets.empty() && fs::is_directory(fs::path(assets) / "objects")) {
+    std::vector<std::string> objects;
+    for (const auto& entry : fs::directory_iterator(fs::path(assets) / "objects")) {
+      objects.push_back(entry.path().filename().string());
+    }
+    std::sort(objects.begin(), objects.end());
+    for (const auto& name : objects) std::printf(" %s", name.c_str());
   }
   std::printf("\nmethods:");
   for (const auto& m : pipeline::methods()) std::printf(" %s", m.name.c_str());
@@ -548,7 +571,7 @@ int main(int argc, char** argv) {
   auto* o_threads = run_cmd->add_option("--threads", rc.search.threads, "evaluation threads (0 = all cores)")->capture_default_str();
   auto* o_seed = run_cmd->add_option("--seed", rc.search.seed, "seed of everything random")->capture_default_str();
   run_cmd->add_option("--out", out_dir, "run folder (default runs/<method>_seed<seed>)");
-  auto* o_assets = run_cmd->add_option("--assets", rc.assets, "assets folder (presets, named objects)")->capture_default_str();
+  auto* o_assets = run_cmd->add_option("--assets", rc.assets, "assets folder (presets' URDFs, named objects); default $QDGRASP_ASSETS")->capture_default_str();
   auto* o_dr = run_cmd->add_option("--dr-trials", rc.physics.domain_randomisation.trials, "domain-randomised trials per successful grasp")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   auto* o_batch = run_cmd->add_option("--batch", rc.search.batch_size, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
@@ -596,7 +619,7 @@ int main(int argc, char** argv) {
   CLI::App* eval_cmd = app.add_subcommand("evaluate", "simulate one grasp and print its outcome");
   eval_cmd->add_option("--hand", eo.hand, "hand")->capture_default_str();
   eval_cmd->add_option("--object", eo.object, "object")->capture_default_str();
-  eval_cmd->add_option("--assets", eo.assets, "assets folder")->capture_default_str();
+  eval_cmd->add_option("--assets", eo.assets, "assets folder; default $QDGRASP_ASSETS")->capture_default_str();
   auto* o_pose = eval_cmd->add_option("--pose", eo.pose, "x y z qx qy qz qw of the hand base")->expected(7);
   auto* o_poses = eval_cmd->add_option("--poses", eo.poses, "batch: a CSV of poses (id, x..qw, synergy, <joint>_init)")
       ->check(CLI::ExistingFile);
@@ -622,9 +645,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   eval_cmd->add_option("--trace", eo.trace, "single pose: write the state after every Bullet step to this CSV");
 
-  std::string list_assets = "../shared/assets";
+  std::string list_assets = pipeline::default_assets_dir();
   CLI::App* list_cmd = app.add_subcommand("list", "hands, objects and methods");
-  list_cmd->add_option("--assets", list_assets, "assets folder")->capture_default_str();
+  list_cmd->add_option("--assets", list_assets, "assets folder; default $QDGRASP_ASSETS")->capture_default_str();
 
   std::string export_dir, export_format, export_out;
   CLI::App* export_cmd = app.add_subcommand("export", "a run's grasps in another format");

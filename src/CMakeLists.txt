@@ -87,8 +87,9 @@ else()
 endif()
 
 qdgrasp_add_component(eval
-  SOURCES eval/evaluator.cpp eval/engines.cpp eval/fcl/collision_check.cpp eval/bullet/bullet_evaluator.cpp
-          eval/bullet/free_closing.cpp ${QDGRASP_MUJOCO_SOURCES}
+  SOURCES eval/evaluator.cpp eval/engines.cpp eval/fcl/collision_check.cpp eval/bullet/bullet_evaluator.cpp eval/bullet/bullet_options.cpp
+          eval/bullet/free_closing.cpp eval/bullet/pybullet_shapes.cpp eval/bullet/scene.cpp eval/bullet/workspace.cpp
+          ${QDGRASP_MUJOCO_SOURCES}
   PUBLIC qdgrasp_prior
   PRIVATE fcl PkgConfig::QDGRASP_BULLET ${QDGRASP_MUJOCO_TARGET})
 if(QDGRASP_MUJOCO_TARGET)

@@ -3,6 +3,7 @@
 # joint_00 (index spread) is never commanded and stays at 0.
 name: allegro
 urdf: grippers/allegro/allegro_hand.urdf
+urdf_source: "the allegro_hand_description package (Wonik / SimLab Allegro hand model)"
 base_link: palm_link
 approach_axis: [1, 0, 0]         # the palm faces -x; the axis pointing at the object is +x
 roll_axis: [1, 0, 0]

@@ -2,6 +2,7 @@
 # The two spread joints are not driven: their start value comes from two genes.
 name: bh280
 urdf: grippers/bh280/barrett_hand_280.urdf
+urdf_source: "Robotnik's barrett_hand_description package (barrett_hand_common)"
 base_link: base_link
 approach_axis: [0, 0, 1]
 roll_axis: [0, 0, 1]

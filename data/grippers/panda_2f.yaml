@@ -2,6 +2,7 @@
 #   load_gripper_preset("panda_2f", {.assets_dir = "../shared/assets"})
 name: panda_2f
 urdf: grippers/panda_2f/panda_gripper.urdf
+urdf_source: "Franka Emika's franka_description package (franka_ros)"
 base_link: panda_hand            # the seed's six virtual joints above it are not the hand
 approach_axis: [0, 0, 1]         # fingers extend along +z of the hand frame
 roll_axis: [0, 0, 1]

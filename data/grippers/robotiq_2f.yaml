@@ -2,6 +2,7 @@
 # `lower` (0.725 / -0.725) and the open one in `upper` (-0.10 / 0.10).
 name: robotiq_2f
 urdf: grippers/robotiq_2f/robotiq_85_gripper.urdf
+urdf_source: "the community robotiq_arg85_description package (Robotiq 2F-85 model, ros-industrial robotiq)"
 base_link: robotiq_85_base_link
 approach_axis: [0, 0, 1]
 roll_axis: [0, 0, 1]

@@ -5,6 +5,7 @@
 # fixed tip joints of its lists are dropped here (they were no-ops).
 name: shadow
 urdf: grippers/shadow/shadow_hand.urdf
+urdf_source: "the Shadow Dexterous Hand model of the Shadow Robot Company (sr_common / sr_description)"
 base_link: base_link7
 approach_axis: [0, -1, 0]        # the palm faces -y
 roll_axis: [0, 1, 0]

@@ -59,6 +59,24 @@ struct Trial {
   return {delta.translation().norm(), Eigen::AngleAxisd(delta.rotation()).angle()};
 }
 
+/// The state of workspace `w` after trial `t`'s last step, for Trial::trace (both engines; the
+/// engine adds what only it has, e.g. Bullet's manifold list).
+template <class W>
+[[nodiscard]] StepRecord step_record(const W& w, const Trial& t) {
+  StepRecord r;
+  r.step = t.steps;
+  r.phase = t.phase;
+  r.mount.resize(6);
+  for (int k = 0; k < 6; ++k) r.mount[k] = w.mount_position(k);
+  r.joints = w.joints();
+  r.object = w.object_pose();
+  const Contacts c = w.contacts();
+  r.hand_points = c.hand_points;
+  r.finger_points = c.finger_points;
+  r.points = w.point_list();
+  return r;
+}
+
 /// Per synergy, the target of every actuated joint during closing: `closed` for the synergy's
 /// joints, the open value for the others (protocol 8.1 step 6).
 [[nodiscard]] inline std::vector<std::vector<double>> closing_targets(const gripper::Gripper& gripper) {

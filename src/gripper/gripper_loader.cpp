@@ -79,6 +79,7 @@ GripperDescription parse(const YAML::Node& root, const std::string& file) {
   GripperDescription d;
   d.name = f.as<std::string>("name");
   d.urdf = f.as<std::string>("urdf");
+  if (f.has("urdf_source")) d.urdf_source = f.as<std::string>("urdf_source");
   d.base_link = f.as<std::string>("base_link");
   d.approach_axis = unit(f.vector3("approach_axis"), file, "approach_axis");
   d.roll_axis = unit(f.vector3("roll_axis"), file, "roll_axis");
@@ -160,8 +161,19 @@ fs::path resolve_urdf(const GripperDescription& d, const fs::path& description_f
   const fs::path beside = description_file.parent_path() / relative;
   if (fs::exists(beside)) return beside;
   if (!assets_dir.empty() && fs::exists(fs::path(assets_dir) / relative)) return fs::path(assets_dir) / relative;
-  throw Error(description_file.string() + ": urdf '" + d.urdf + "' not found next to the description" +
-              (assets_dir.empty() ? std::string(" (no assets folder given)") : " nor under assets folder '" + assets_dir + "'"));
+  // The shipped presets reference URDFs the repository does not carry: say where the file is
+  // expected and where it comes from, so that a user can fetch it.
+  std::string advice = assets_dir.empty()
+                           ? std::string(" (no assets folder given: set QDGRASP_ASSETS or pass --assets to a folder "
+                                         "holding ") + d.urdf + ")"
+                           : fs::is_directory(assets_dir)
+                               ? " nor under the assets folder '" + assets_dir + "' (expected " +
+                                     (fs::path(assets_dir) / relative).string() + ")"
+                               : " and the assets folder '" + assets_dir + "' does not exist (set QDGRASP_ASSETS "
+                                     "or pass --assets to a folder holding " + d.urdf + ")";
+  if (!d.urdf_source.empty()) advice += "; the URDF and its meshes come from " + d.urdf_source;
+  // load_gripper prefixes the description file's name.
+  throw Error("urdf '" + d.urdf + "' not found next to the description" + advice);
 }
 
 }  // namespace

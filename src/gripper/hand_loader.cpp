@@ -1,5 +1,6 @@
 // Hand URDF loading through urdfdom (see include/qdgrasp/gripper/hand_model.hpp).
 #include <urdf_model/model.h>
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -154,7 +155,13 @@ Joint to_joint(const urdf::Joint& source, const fs::path& file) {
 HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& options) {
   const fs::path file(urdf_path);
   const std::string text = read_text_file(file);
+  // urdfdom warns through console_bridge about things the simulation never reads (undefined
+  // visual materials: 16 lines for the Barrett preset); its errors still print. The level is
+  // process-wide, so it is restored for the code that links qdgrasp.
+  const console_bridge::LogLevel level = console_bridge::getLogLevel();
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
+  console_bridge::setLogLevel(level);
   QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
   const std::string base_name = options.base_link.empty() ? model->getRoot()->name : options.base_link;
   const urdf::LinkConstSharedPtr base = model->getLink(base_name);

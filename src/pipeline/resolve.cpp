@@ -1,11 +1,17 @@
 // Hand and object names (include/qdgrasp/pipeline/resolve.hpp).
 #include "qdgrasp/pipeline/resolve.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 
 namespace qdgrasp::pipeline {
 
 namespace fs = std::filesystem;
+
+std::string default_assets_dir() {
+  const char* env = std::getenv("QDGRASP_ASSETS");
+  return env != nullptr ? std::string(env) : std::string();
+}
 
 gripper::Gripper resolve_gripper(const std::string& spec, const std::string& assets_dir, bool load_visual) {
   QDGRASP_THROW_UNLESS(!spec.empty(), "--hand: empty");
@@ -13,17 +19,22 @@ gripper::Gripper resolve_gripper(const std::string& spec, const std::string& ass
   options.assets_dir = assets_dir;
   options.load_visual = load_visual;
   if (fs::is_regular_file(spec)) return gripper::load_gripper(spec, options);
-  if (spec.rfind("builtin:", 0) != 0) {
-    QDGRASP_THROW_UNLESS(fs::is_directory(assets_dir), "--hand '", spec, "': a preset needs the assets folder, '",
-                         assets_dir, "' does not exist (pass --assets, or use builtin:parallel or a .yaml file)");
+  // A preset's URDF is missing when the assets folder is: the loader's error says which file
+  // it expects under which folder, and where the URDF comes from.
+  try {
+    return gripper::load_gripper_preset(spec, options);
+  } catch (const Error& e) {
+    throw Error("--hand '" + spec + "': " + e.what());
   }
-  return gripper::load_gripper_preset(spec, options);
 }
 
 geometry::ObjectModel resolve_object(const std::string& spec, const std::string& assets_dir,
                                      const geometry::ObjectLoadOptions& options) {
   QDGRASP_THROW_UNLESS(!spec.empty(), "--object: empty");
   if (spec.rfind("builtin:", 0) == 0 || fs::is_regular_file(spec)) return geometry::load_object(spec, options);
+  QDGRASP_THROW_UNLESS(!assets_dir.empty(), "--object '", spec,
+                       "': not builtin:<name> and not a file; a name is looked up as <assets>/objects/", spec, "/",
+                       spec, ".urdf, and no assets folder is set (set QDGRASP_ASSETS or pass --assets)");
   const fs::path urdf = fs::path(assets_dir) / "objects" / spec / (spec + ".urdf");
   QDGRASP_THROW_UNLESS(fs::is_regular_file(urdf), "--object '", spec, "': not builtin:<name>, not a file, and no ",
                        urdf.string());

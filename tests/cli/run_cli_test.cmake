@@ -266,4 +266,18 @@ expect_failure("unknown key 'sigmaa'" run --config ${WORK}/bad.yaml --out ${WORK
 expect_failure("format" export --run ${WORK}/a --format pdf)
 expect_failure("engine" run --engine physx --out ${WORK}/c)
 expect_failure("run" coverage --run ${WORK}/does_not_exist --reference ${WORK}/ref.csv)
+# A preset without its URDF: the error says which file it expects, how to point at it, and which
+# upstream package provides it; `list` says the same per preset.
+expect_failure("grippers/panda_2f/panda_gripper.urdf.*QDGRASP_ASSETS.*franka_description"
+               run --hand panda_2f --assets ${WORK}/no_assets --out ${WORK}/c)
+execute_process(COMMAND ${QDGRASP} list --assets ${WORK}/no_assets RESULT_VARIABLE rc OUTPUT_VARIABLE listed)
+if(NOT rc EQUAL 0 OR NOT listed MATCHES "builtin:parallel +usable" OR NOT listed MATCHES "panda_2f +not usable: "
+   OR NOT listed MATCHES "allegro_hand_description")
+  message(FATAL_ERROR "qdgrasp list does not say which presets are usable:\n${listed}")
+endif()
+# The budget is checked after a generation (the seed's loop): the summary says so.
+string(JSON budget_means GET "${summary}" budget_means)
+if(NOT budget_means MATCHES "passes the budget")
+  message(FATAL_ERROR "summary.json budget_means: ${budget_means}")
+endif()
 message(STATUS "qdgrasp end-to-end: ${dataset} grasps, identical with 1 and 2 threads")

@@ -53,6 +53,7 @@ struct GeneJoint {
 struct GripperDescription {
   std::string name;
   std::string urdf;  // as written in the file
+  std::string urdf_source;  // where users get that URDF (named in the error when it is missing)
   std::string base_link;
   Vector3 approach_axis = Vector3::UnitZ();
   Vector3 roll_axis = Vector3::UnitZ();

@@ -12,13 +12,14 @@
 
 #include "qdgrasp/eval/engines.hpp"
 #include "qdgrasp/pipeline/grasp_search.hpp"
+#include "qdgrasp/pipeline/resolve.hpp"
 
 namespace qdgrasp::io {
 
 struct RunConfig {
   std::string hand = "builtin:parallel";
   std::string object = "builtin:mug";
-  std::string assets = "../shared/assets";
+  std::string assets = pipeline::default_assets_dir();  // $QDGRASP_ASSETS, else none
   std::string reference;  // optional reference set for coverage
   std::string reference_frame = "mesh";  // its frame: mesh, or com (the seed's published sets)
   /// The prior scene (prior::PriorSceneOptions): `finder_box` seed | object, `contact_normals`

@@ -12,6 +12,10 @@
 
 namespace qdgrasp::pipeline {
 
+/// The assets folder the programs use when none is given: $QDGRASP_ASSETS, else none (""), in
+/// which case only builtin: hands and objects, description files and object files resolve.
+[[nodiscard]] std::string default_assets_dir();
+
 /// Throws qdgrasp::Error naming the spec and what was looked for.
 [[nodiscard]] gripper::Gripper resolve_gripper(const std::string& spec, const std::string& assets_dir,
                                                bool load_visual = false);

@@ -483,18 +483,7 @@ struct MujocoEvaluator::Workspace {
     t.stepping += seconds_since(start);
     ++t.steps;
     if (t.trace != nullptr) {
-      StepRecord r;
-      r.step = t.steps;
-      r.phase = t.phase;
-      r.mount.resize(6);
-      for (int k = 0; k < 6; ++k) r.mount[k] = mount_position(k);
-      r.joints = joints();
-      r.object = object_pose();
-      const Contacts c = contacts();
-      r.hand_points = c.hand_points;
-      r.finger_points = c.finger_points;
-      r.points = point_list();
-      t.trace->push_back(std::move(r));
+      t.trace->push_back(detail::step_record(*this, t));
     }
     const std::string problem = state_problem();
     if (problem.empty()) return true;
