@@ -1,8 +1,8 @@
 // qdgrasp_bench_eval: full evaluations (prior mapping, FCL pre-check, Bullet closing and
-// shaking). Two workloads: a fixed set of uniform genomes (the seed's benchmark, issue 5), or the
+// shaking). Two workloads: a fixed set of uniform genomes (the seed's benchmark), or the
 // grasps a real run evaluated (`--from-run DIR` replays DIR/evaluations.csv, written by
 // `qdgrasp run --evaluations`; `--poses FILE` any pose table), whose mix of classes is the one
-// users pay for (issue 13). Prints one JSON line: rates overall and per outcome class, fractions,
+// users pay for. Prints one JSON line: rates overall and per outcome class, fractions,
 // steps and microseconds per step per class, time shares (prior, pre-check, closing, shaking,
 // other), and the speed-up over the seed's measured rate when the pair is one the seed was
 // measured on. `--physics NAME` (and the overrides below it) picks the physics; `--write-results
@@ -40,7 +40,7 @@ std::unique_ptr<prior::Prior> make_prior(const std::string& name) {
   throw InvalidArgument("--prior: unknown prior '" + name + "' (contact, approach, antipodal, raw, mixture)");
 }
 
-// The seed on this machine class, one process, uniform contact-prior genomes (issue 5).
+// The seed on this machine class, one process, uniform contact-prior genomes.
 double seed_rate(const std::string& hand, const std::string& object) {
   static const std::map<std::pair<std::string, std::string>, double> rates = {
       {{"panda_2f", "bowl"}, 31.6}, {{"panda_2f", "banana"}, 146.0}, {{"allegro", "bowl"}, 18.0}};

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Differential fidelity harness: qdgrasp against the seed's own code, pose by pose (issue 12).
+"""Differential fidelity harness: qdgrasp against the seed's own code, pose by pose.
 
 For every hand x object x method it draws N uniform genomes with the seed oracle
 (../shared/seed-oracle/seed_eval.py: the seed's unmodified evaluation code on a pybullet built

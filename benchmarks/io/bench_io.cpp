@@ -1,4 +1,4 @@
-// qdgrasp_bench_io: the cost of the dataset files a run writes (issue 13). A run appends ~500
+// qdgrasp_bench_io: the cost of the dataset files a run writes. A run appends ~500
 // grasps per generation; grasps.csv is appended, grasps.h5 is rewritten whole (write_acronym,
 // written to a temporary file and renamed). This program times write_acronym for growing
 // datasets and replays a run's writing with two policies: rewrite after every generation, and

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The paper's experiments as one benchmark driver (issue 7), calling the `qdgrasp` program.
+"""The paper's experiments as one benchmark driver, calling the `qdgrasp` program.
 
 For every (hand, object) it
   1. builds a reference set S_G the way the paper did (long runs of me_scs and approach_me_scs,
@@ -9,7 +9,7 @@ For every (hand, object) it
      seed's loop (--random-baseline; `qdgrasp run --seed-random-baseline`);
   3. writes the curves of cvg(G) against valid evaluations (mean and spread over seeds; the
      paper's Fig. 4 per hand, Fig. 5 the prior comparison), the same against wall time (fig4t,
-     issue 14: what a user waits for), the nu histograms of successful
+     what a user waits for), the nu histograms of successful
      contact_me_scs, contact_cma_mae and contact_rand grasps per hand (Fig. 6) and the
      per-method heat maps (Fig. 7);
   4. writes results.md: every method of a (hand, object) read at one count of valid
@@ -36,7 +36,7 @@ import time
 
 METHODS = ["contact_rand", "approach_rand", "antipodal_rand", "me_rand", "me_scs", "contact_me_scs",
            "approach_me_scs", "antipodal_me_scs", "contact_cma_mae", "approach_cma_mae", "cma_mae",
-           # qdgrasp's own (issue 14, docs/qd-core.md "Explore")
+           # qdgrasp's own (docs/qd-core.md "Explore")
            "contact_explore", "approach_explore", "antipodal_explore", "mixture_explore"]
 RANDOM_SCHEMES = ["contact_rand", "approach_rand", "antipodal_rand"]
 SEED_LOOP = "_seedloop"  # label suffix of a random scheme run with the seed's loop (protocol 14.10)

@@ -1,4 +1,4 @@
-// qdgrasp_bench_prior: genome -> grasp mappings per CPU-second for each prior (issue 4 target:
+// qdgrasp_bench_prior: genome -> grasp mappings per CPU-second for each prior (aim:
 // >= 500,000 / s per core for contact and approach on the bowl). Prints one JSON line per prior.
 // Defaults: Panda and the bowl from --assets; builtin:parallel and builtin:mug without assets.
 #include <CLI/CLI.hpp>

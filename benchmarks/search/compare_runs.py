@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compare qdgrasp runs on a reference set S_G at given budgets (issue 14's yardsticks).
+"""Compare qdgrasp runs on a reference set S_G at given budgets.
 
 For every run folder (written by `qdgrasp run ... --out DIR`) and budget B (valid evaluations),
 from the run's grasps.csv (its dataset: every grasp that reached the object) and stats.csv, at

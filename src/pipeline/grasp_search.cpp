@@ -49,7 +49,7 @@ std::vector<Method> build_methods() {
   out.push_back({"cma_me", PriorKind::Raw, Algorithm::CmaMe});
   out.push_back({"contact_cma_me", PriorKind::Contact, Algorithm::CmaMe});
   out.push_back({"approach_cma_me", PriorKind::Approach, Algorithm::CmaMe});
-  // qdgrasp's own (issue 14), after the paper's.
+  // qdgrasp's own (docs/qd-core.md "Explore"), after the paper's.
   for (const auto& [name, kind] : priors) out.push_back({std::string(name) + "_explore", kind, Algorithm::Explore});
   out.push_back({"mixture_explore", PriorKind::Mixture, Algorithm::Explore});
   return out;

@@ -378,9 +378,9 @@ TEST_CASE("Barrett spread genes set the spread joints (protocol 7.3)", "[eval][b
   CHECK(r.joints_after[bh->hand.q_index("bh_j12_joint")] > 1.0);
 }
 
-// Issue 12: the mount chain's links had no collider, so Bullet never solved their motors and
-// neither shake moved the hand (every grasp that was touched after closing scored 2). These
-// tests fail on that code: they check the hand's trajectory, not only survival.
+// Without a collider on the mount chain's links Bullet never solves their motors and neither
+// shake moves the hand (every grasp that was touched after closing scores 2). These tests fail
+// on such a build: they check the hand's trajectory, not only survival.
 TEST_CASE("The shakes move the hand base through their targets", "[eval][bullet][shake]") {
   const eval::BulletEvaluator evaluator(builtin_parallel(), builtin("box"));
   const auto r = evaluator.evaluate(request(grasp_at(kCentred)));

@@ -45,7 +45,7 @@ namespace qdgrasp::eval {
 /// MuJoCo's own settings (the protocol's fields come from the BulletOptions passed beside them).
 struct MujocoSettings {
   std::string solver = "newton";   // newton | cg | pgs
-  std::string cone = "elliptic";   // elliptic | pyramidal (pyramidal lost a handle grasp in the probe of issue 19)
+  std::string cone = "elliptic";   // elliptic | pyramidal (pyramidal lost a handle grasp in a probe; docs/evaluator.md)
   /// Newton iterations per step, at most. 2: Bullet's own solver is not converged either (the
   /// protocol's 50 sequential-impulse iterations), and on real-run replays of the Panda, Allegro
   /// and Barrett 2 came closest to Bullet's labels over all three (converged, the Allegro's

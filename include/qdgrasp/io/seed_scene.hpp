@@ -1,7 +1,7 @@
 // qdgrasp/io/seed_scene.hpp: the seed's own prior scene, as the seed oracle's --dump-scene writes
 // it (../shared/seed-oracle/README.md): its contact-point set S_c in the COM (simulation) frame
 // and its contact-point-finder box, so that qdgrasp maps a genome exactly as the seed did
-// (issue 12: same genome, same pose).
+// (same genome, same pose; docs/fidelity.md).
 #pragma once
 
 #include <filesystem>

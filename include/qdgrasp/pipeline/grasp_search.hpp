@@ -58,7 +58,7 @@ struct Method {
 [[nodiscard]] std::unique_ptr<prior::Prior> make_prior(PriorKind kind, const gripper::Gripper& gripper);
 [[nodiscard]] const char* to_string(PriorKind kind);
 
-/// The explore methods (Algorithm::Explore, issue 14; docs/qd-core.md "Explore"): after a first
+/// The explore methods (Algorithm::Explore; docs/qd-core.md "Explore"): after a first
 /// batch of prior samples, each batch is shared by a bandit (qd::ProbabilityMatching) among
 /// fresh prior samples (one arm per component of a mixture prior), Gaussian mutation at each of
 /// `sigmas` and iso+line variation, rewarded by
@@ -160,7 +160,7 @@ struct IterationStats {
   double evaluation_seconds = 0.0;
   double bookkeeping_seconds = 0.0;
   /// CPU time of the process since the run started (all threads, cumulative): the denominator of
-  /// "new successful cells per CPU-second" (stats.csv), what a user pays for (issue 14).
+  /// "new successful cells per CPU-second" (stats.csv), what a user pays for.
   double cpu_seconds = 0.0;
   /// Algorithm::Explore: candidates re-drawn before evaluation (cumulative: their cell was settled
   /// or claimed, or the genome had been simulated), and each arm's share of the last batch.

@@ -1,5 +1,5 @@
 // qdgrasp/prior/pose_formulas.hpp: the closed-form gripper base poses of the paper's priors
-// (protocol 6.2, 6.3, 6.5), as pure functions of their parameters. The prior classes (issue 4)
+// (protocol 6.2, 6.3, 6.5), as pure functions of their parameters. The prior classes (prior.hpp)
 // map genes onto these parameters; keeping the geometry here lets it be checked exactly
 // against the seed's golden values. All poses are in the object's COM frame.
 #pragma once

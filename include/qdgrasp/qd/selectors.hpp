@@ -3,7 +3,7 @@
 // A selector appends n elite slots (see Archive::elite) to `out`:
 //   select(archive, n, rng, out)
 // Four are provided: uniform (ME_rand), success-first (ME_scs, protocol 10.3), linear
-// fitness-ranked selection, and curiosity (cells whose offspring were productive, issue 14).
+// fitness-ranked selection, and curiosity (cells whose offspring were productive).
 #pragma once
 
 #include <algorithm>
