@@ -78,7 +78,7 @@ else()
   message(STATUS "qdgrasp: QDGRASP_WITH_MUJOCO=OFF: engine 'mujoco' disabled")
 endif()
 if(QDGRASP_WITH_MUJOCO AND QDGRASP_MUJOCO_INCLUDE AND QDGRASP_MUJOCO_LIBRARY)
-  set(QDGRASP_MUJOCO_SOURCES eval/mujoco/mujoco_evaluator.cpp eval/mujoco/manifold_contacts.cpp)
+  set(QDGRASP_MUJOCO_SOURCES eval/mujoco/mujoco_evaluator.cpp eval/mujoco/scene.cpp eval/mujoco/manifold_contacts.cpp)
   set(QDGRASP_MUJOCO_TARGET ${QDGRASP_MUJOCO_LIBRARY})
   set(QDGRASP_MUJOCO_TARGET ${QDGRASP_MUJOCO_LIBRARY} PARENT_SCOPE)  # tests/ builds the internals' test
 else()
