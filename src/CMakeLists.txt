@@ -98,7 +98,7 @@ endif()
 
 # ---- qdgrasp::pipeline: a grasp-search run (prior + evaluator + QD algorithm), names ----------
 qdgrasp_add_component(pipeline
-  SOURCES pipeline/grasp_search.cpp pipeline/resolve.cpp
+  SOURCES pipeline/grasp_search.cpp pipeline/methods.cpp pipeline/cells.cpp pipeline/resolve.cpp
   PUBLIC qdgrasp_eval)
 
 # ---- qdgrasp::io: datasets users load (ACRONYM HDF5) ----------------------------------------

@@ -1,4 +1,5 @@
-// A grasp-search run (include/qdgrasp/pipeline/grasp_search.hpp).
+// A grasp-search run (include/qdgrasp/pipeline/grasp_search.hpp): the settings' checks and the
+// generation loop of every algorithm. The methods by name are in methods.cpp, the cells in cells.cpp.
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
 #include <chrono>
@@ -32,78 +33,7 @@ using SuccessRule = qd::SuccessFirstRule<IsSuccess>;
 using GraspArchive = qd::GridArchive<Payload, SuccessRule>;  // ME archives and the outcome grid
 using CmaArchive = qd::GridArchive<Payload>;                 // CMA-MAE / CMA-ME (objective rule)
 
-std::vector<Method> build_methods() {
-  std::vector<Method> out;
-  const std::pair<const char*, PriorKind> priors[] = {
-      {"contact", PriorKind::Contact}, {"approach", PriorKind::Approach}, {"antipodal", PriorKind::Antipodal}};
-  for (const auto& [name, kind] : priors) out.push_back({std::string(name) + "_rand", kind, Algorithm::Random});
-  out.push_back({"me_rand", PriorKind::Raw, Algorithm::MapElitesUniform});
-  out.push_back({"me_scs", PriorKind::Raw, Algorithm::MapElitesScs});
-  for (const auto& [name, kind] : priors) {
-    if (kind != PriorKind::Antipodal) out.push_back({std::string(name) + "_me_rand", kind, Algorithm::MapElitesUniform});
-    out.push_back({std::string(name) + "_me_scs", kind, Algorithm::MapElitesScs});
-  }
-  out.push_back({"cma_mae", PriorKind::Raw, Algorithm::CmaMae});
-  out.push_back({"contact_cma_mae", PriorKind::Contact, Algorithm::CmaMae});
-  out.push_back({"approach_cma_mae", PriorKind::Approach, Algorithm::CmaMae});
-  out.push_back({"cma_me", PriorKind::Raw, Algorithm::CmaMe});
-  out.push_back({"contact_cma_me", PriorKind::Contact, Algorithm::CmaMe});
-  out.push_back({"approach_cma_me", PriorKind::Approach, Algorithm::CmaMe});
-  // qdgrasp's own (docs/qd-core.md "Explore"), after the paper's.
-  for (const auto& [name, kind] : priors) out.push_back({std::string(name) + "_explore", kind, Algorithm::Explore});
-  out.push_back({"mixture_explore", PriorKind::Mixture, Algorithm::Explore});
-  return out;
-}
-
 }  // namespace
-
-const std::vector<Method>& methods() {
-  static const std::vector<Method> list = build_methods();
-  return list;
-}
-
-Method parse_method(const std::string& name) {
-  std::string known;
-  for (const Method& m : methods()) {
-    if (m.name == name) return m;
-    known += (known.empty() ? "" : ", ") + m.name;
-  }
-  throw InvalidArgument("method: unknown method '" + name + "' (known: " + known + ")");
-}
-
-std::unique_ptr<prior::Prior> make_prior(PriorKind kind) {
-  switch (kind) {
-    case PriorKind::Contact: return std::make_unique<prior::ContactPrior>(prior::ContactPrior::contact());
-    case PriorKind::Approach: return std::make_unique<prior::ContactPrior>(prior::ContactPrior::approach());
-    case PriorKind::Antipodal: return std::make_unique<prior::AntipodalPrior>();
-    case PriorKind::Raw: return std::make_unique<prior::RawPrior>();
-    case PriorKind::Mixture:
-      return std::make_unique<prior::MixturePrior>(std::vector<std::shared_ptr<const prior::Prior>>{
-          make_prior(PriorKind::Contact), make_prior(PriorKind::Approach), make_prior(PriorKind::Antipodal)});
-  }
-  throw InvalidArgument("make_prior: unknown prior kind");
-}
-
-std::unique_ptr<prior::Prior> make_prior(PriorKind kind, const gripper::Gripper& gripper) {
-  if (kind != PriorKind::Mixture) return make_prior(kind);
-  std::vector<std::shared_ptr<const prior::Prior>> components;
-  for (const PriorKind k : {PriorKind::Contact, PriorKind::Approach, PriorKind::Antipodal}) {
-    std::shared_ptr<const prior::Prior> c = make_prior(k);
-    if (c->serves(gripper)) components.push_back(std::move(c));
-  }
-  return std::make_unique<prior::MixturePrior>(std::move(components));
-}
-
-const char* to_string(PriorKind kind) {
-  switch (kind) {
-    case PriorKind::Contact: return "contact";
-    case PriorKind::Approach: return "approach";
-    case PriorKind::Antipodal: return "antipodal";
-    case PriorKind::Raw: return "raw";
-    case PriorKind::Mixture: return "mixture";
-  }
-  return "?";
-}
 
 void ExploreOptions::validate(std::size_t prior_arms) const {
   for (const double v : sigmas) {
@@ -141,41 +71,6 @@ void SearchConfig::validate() const {
   if (method.algorithm == Algorithm::Explore) explore.validate();
 }
 
-BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object, double cell_size) {
-  const double side = prior::RawPrior::search_cube_side(gripper, object);
-  const geometry::Aabb box = object.visual_bounds(geometry::Frame::Com);
-  const Eigen::Vector3d centre = 0.5 * (box.min + box.max);
-  BehaviourGrid g;
-  g.lower = centre - Eigen::Vector3d::Constant(0.5 * side);
-  g.upper = centre + Eigen::Vector3d::Constant(0.5 * side);
-  g.bins = std::max<std::size_t>(1, static_cast<std::size_t>(side / cell_size));
-  return g;
-}
-
-std::size_t direction_bin(const Eigen::Vector3d& direction, std::size_t k) {
-  QDGRASP_THROW_UNLESS(k > 0 && direction.allFinite() && direction.norm() > 0.0,
-                       "direction_bin: needs k > 0 and a finite non-zero direction");
-  Eigen::Index axis = 0;
-  (void)direction.cwiseAbs().maxCoeff(&axis);
-  const std::size_t face = std::size_t(2 * axis + (direction[axis] < 0.0 ? 1 : 0));
-  // Tangent coordinates of the face, in [-1, 1]; the angle is uniform in them (atan), so the
-  // bins are of nearly equal solid angle.
-  const double m = std::abs(direction[axis]);
-  const auto cell = [&](Eigen::Index i) {
-    const double u = std::atan(direction[(axis + i) % 3] / m) / (M_PI / 4.0);  // [-1, 1]
-    return std::min(k - 1, std::size_t((u + 1.0) * 0.5 * double(k)));
-  };
-  return (face * k + cell(1)) * k + cell(2);
-}
-
-PositionCell position_cell(const Eigen::Vector3d& position, double cell_size) {
-  QDGRASP_THROW_UNLESS(cell_size > 0.0 && position.allFinite(), "position_cell: needs cell_size > 0 and a finite position");
-  // x * (1 / side), not x / side: with 0.01 m this is x * 100, io::position_key's operation,
-  // bit for bit (1 / 0.01 rounds to exactly 100). std::nearbyint rounds half to even.
-  const double inverse = 1.0 / cell_size;
-  return {std::int64_t(std::nearbyint(position.x() * inverse)), std::int64_t(std::nearbyint(position.y() * inverse)),
-          std::int64_t(std::nearbyint(position.z() * inverse))};
-}
 
 namespace {
 /// FNV-1a over the exact bits of a sequence of 64-bit words: genomes (doubles) and position cells.
