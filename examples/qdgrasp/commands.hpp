@@ -24,9 +24,10 @@ struct Scene {
   std::shared_ptr<const geometry::ObjectModel> object;
 };
 
-inline Scene load_scene(const std::string& hand, const std::string& object, const std::string& assets) {
+inline Scene load_scene(const std::string& hand, const std::string& object, const std::string& assets,
+                        const geometry::ObjectLoadOptions& object_options = {}) {
   return {std::make_shared<const gripper::Gripper>(pipeline::resolve_gripper(hand, assets)),
-          std::make_shared<const geometry::ObjectModel>(pipeline::resolve_object(object, assets))};
+          std::make_shared<const geometry::ObjectModel>(pipeline::resolve_object(object, assets, object_options))};
 }
 
 struct EvaluateOptions {

@@ -111,7 +111,7 @@ void write_trace(const std::string& path, const std::vector<eval::StepRecord>& r
 }  // namespace
 
 int evaluate(const EvaluateOptions& o) {
-  const Scene scene = load_scene(o.hand, o.object, o.assets);
+  const Scene scene = load_scene(o.hand, o.object, o.assets, o.scene.object_options());
   if (!o.poses.empty() || !o.genomes.empty()) return evaluate_batch(o, scene);
   QDGRASP_THROW_UNLESS(o.pose.size() == 7, "--pose: needs x y z qx qy qz qw, got ", o.pose.size(), " values (or give "
                        "--poses / --genomes FILE for a batch)");

@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   auto* o_hand = run_cmd->add_option("--hand", rc.hand, "builtin:parallel, a preset name, or a description .yaml")->capture_default_str();
   auto* o_object = run_cmd->add_option("--object", rc.object, "builtin:<name>, a name under <assets>/objects, or a URDF / mesh file")
       ->capture_default_str();
+  auto* o_mass = run_cmd->add_option("--mass", rc.object_mass, "a bare mesh object's mass (kg; an object URDF brings its own)");
+  auto* o_scale = run_cmd->add_option("--scale", rc.object_scale, "a bare mesh object's uniform scale (0.001 for millimetres)");
   auto* o_method = run_cmd->add_option("--method", method, "a method (qdgrasp list): the paper's, or qdgrasp's *_explore")->capture_default_str();
   auto* o_budget = run_cmd->add_option("--budget", rc.search.budget, "valid evaluations")->capture_default_str()->check(CLI::PositiveNumber);
   auto* o_threads = run_cmd->add_option("--threads", rc.search.threads, "evaluation threads (0 = all cores)")->capture_default_str();
@@ -89,6 +91,8 @@ int main(int argc, char** argv) {
   CLI::App* eval_cmd = app.add_subcommand("evaluate", "simulate one grasp and print its outcome");
   eval_cmd->add_option("--hand", eo.hand, "hand")->capture_default_str();
   eval_cmd->add_option("--object", eo.object, "object")->capture_default_str();
+  eval_cmd->add_option("--mass", eo.scene.object_mass, "a bare mesh object's mass (kg)");
+  eval_cmd->add_option("--scale", eo.scene.object_scale, "a bare mesh object's uniform scale");
   eval_cmd->add_option("--assets", eo.assets, "assets folder; default $QDGRASP_ASSETS")->capture_default_str();
   auto* o_pose = eval_cmd->add_option("--pose", eo.pose, "x y z qx qy qz qw of the hand base")->expected(7);
   auto* o_poses = eval_cmd->add_option("--poses", eo.poses, "batch: a CSV of poses (id, x..qw, synergy, <joint>_init)")
@@ -134,6 +138,8 @@ int main(int argc, char** argv) {
         // Flags given on the command line win over the file.
         if (o_hand->count()) file.hand = rc.hand;
         if (o_object->count()) file.object = rc.object;
+        if (o_mass->count()) file.object_mass = rc.object_mass;
+        if (o_scale->count()) file.object_scale = rc.object_scale;
         if (o_method->count()) file.search.method = pipeline::parse_method(method);
         if (o_budget->count()) file.search.budget = rc.search.budget;
         if (o_threads->count()) file.search.threads = rc.search.threads;

@@ -96,7 +96,7 @@ void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
 
 int run(const io::RunConfig& rc, const std::string& out) {
   rc.validate();
-  const Scene scene = load_scene(rc.hand, rc.object, rc.assets);
+  const Scene scene = load_scene(rc.hand, rc.object, rc.assets, rc.object_options());
   pipeline::SearchConfig config = rc.search;
   config.scene = rc.scene_options();
   const geometry::Frame reference_frame = io::parse_frame(rc.reference_frame, "reference_frame");

@@ -33,6 +33,8 @@ template <typename Config, typename F>
 void visit_fields(Config& c, F&& f) {
   f(Path{"hand"}, c.hand);
   f(Path{"object"}, c.object);
+  f(Path{"object_mass"}, c.object_mass);
+  f(Path{"object_scale"}, c.object_scale);
   f(Path{"assets"}, c.assets);
   f(Path{"reference"}, c.reference);
   f(Path{"reference_frame"}, c.reference_frame);
@@ -293,6 +295,10 @@ void RunConfig::validate() const {
   mujoco.validate();
   QDGRASP_THROW_UNLESS(!hand.empty(), "hand: must not be empty");
   QDGRASP_THROW_UNLESS(!object.empty(), "object: must not be empty");
+  QDGRASP_THROW_UNLESS(std::isfinite(object_mass) && object_mass >= 0.0, "object_mass: must be >= 0 (kg), got ",
+                       object_mass);
+  QDGRASP_THROW_UNLESS(std::isfinite(object_scale) && object_scale > 0.0, "object_scale: must be > 0, got ",
+                       object_scale);
   (void)parse_frame(reference_frame, "reference_frame");
   QDGRASP_THROW_UNLESS(finder_box == "seed" || finder_box == "object", "finder_box: must be seed or object, got '",
                        finder_box, "'");
@@ -300,6 +306,13 @@ void RunConfig::validate() const {
                        "contact_normals: must be seed or surface, got '", contact_normals, "'");
   QDGRASP_THROW_UNLESS(contact_points.empty() || contact_normals == "seed", "contact_points: given contact points "
                        "take the seed's normal rule (contact_normals: seed), got '", contact_normals, "'");
+}
+
+geometry::ObjectLoadOptions RunConfig::object_options() const {
+  geometry::ObjectLoadOptions o;
+  o.mass = object_mass;
+  o.scale = geometry::Vector3::Constant(object_scale);
+  return o;
 }
 
 prior::PriorSceneOptions RunConfig::scene_options() const {

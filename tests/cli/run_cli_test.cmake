@@ -275,6 +275,22 @@ if(NOT rc EQUAL 0 OR NOT listed MATCHES "builtin:parallel +usable" OR NOT listed
    OR NOT listed MATCHES "allegro_hand_description")
   message(FATAL_ERROR "qdgrasp list does not say which presets are usable:\n${listed}")
 endif()
+# A bare mesh (the run's own exported OBJ) needs --mass; --mass on a built-in model is refused;
+# the mass goes to config.yaml, which repeats the run.
+expect_failure("give it with --mass" run --object ${WORK}/a/meshes/box.obj --out ${WORK}/c)
+expect_failure("apply to a bare mesh" run --object builtin:box --mass 0.2 --out ${WORK}/c)
+foreach(args "--object;${WORK}/a/meshes/box.obj;--mass;0.2;--scale;1.0;--budget;40;--batch;20;--out;${WORK}/mesh"
+             "--config;${WORK}/mesh/config.yaml;--out;${WORK}/mesh_again")
+  execute_process(COMMAND ${QDGRASP} run ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "qdgrasp run ${args} failed (${rc}):\n${stdout}\n${stderr}")
+  endif()
+  file(READ ${WORK}/mesh/config.yaml mesh_config)
+  if(NOT mesh_config MATCHES "object_mass: 0.2")
+    message(FATAL_ERROR "config.yaml does not keep --mass:\n${mesh_config}")
+  endif()
+endforeach()
+expect_same_file(${WORK}/mesh/grasps.csv ${WORK}/mesh_again/grasps.csv "a bare-mesh run repeated from its config.yaml")
 # The budget is checked after a generation (the seed's loop): the summary says so.
 string(JSON budget_means GET "${summary}" budget_means)
 if(NOT budget_means MATCHES "passes the budget")

@@ -19,6 +19,10 @@ namespace qdgrasp::io {
 struct RunConfig {
   std::string hand = "builtin:parallel";
   std::string object = "builtin:mug";
+  /// For a bare mesh object (not an object URDF, which brings its own): its mass (kg, required
+  /// then) and a uniform scale of its vertices (e.g. 0.001 for a mesh in millimetres).
+  double object_mass = 0.0;
+  double object_scale = 1.0;
   std::string assets = pipeline::default_assets_dir();  // $QDGRASP_ASSETS, else none
   std::string reference;  // optional reference set for coverage
   std::string reference_frame = "mesh";  // its frame: mesh, or com (the seed's published sets)
@@ -41,6 +45,8 @@ struct RunConfig {
   void validate() const;
   /// The prior-scene options of the keys above (reads the contact_points file).
   [[nodiscard]] prior::PriorSceneOptions scene_options() const;
+  /// object_mass and object_scale as the loader's options.
+  [[nodiscard]] geometry::ObjectLoadOptions object_options() const;
 };
 
 /// Reads a YAML run configuration over `base` (keys not in the file keep base's values).
