@@ -163,14 +163,15 @@ fs::path resolve_urdf(const GripperDescription& d, const fs::path& description_f
   if (!assets_dir.empty() && fs::exists(fs::path(assets_dir) / relative)) return fs::path(assets_dir) / relative;
   // The shipped presets reference URDFs the repository does not carry: say where the file is
   // expected and where it comes from, so that a user can fetch it.
-  std::string advice = assets_dir.empty()
-                           ? std::string(" (no assets folder given: set QDGRASP_ASSETS or pass --assets to a folder "
-                                         "holding ") + d.urdf + ")"
-                           : fs::is_directory(assets_dir)
-                               ? " nor under the assets folder '" + assets_dir + "' (expected " +
-                                     (fs::path(assets_dir) / relative).string() + ")"
-                               : " and the assets folder '" + assets_dir + "' does not exist (set QDGRASP_ASSETS "
-                                     "or pass --assets to a folder holding " + d.urdf + ")";
+  const std::string point_at = "set QDGRASP_ASSETS or pass --assets to a folder holding " + d.urdf;
+  std::string advice;
+  if (assets_dir.empty()) {
+    advice = " (no assets folder given: " + point_at + ")";
+  } else if (!fs::is_directory(assets_dir)) {
+    advice = " and the assets folder '" + assets_dir + "' does not exist (" + point_at + ")";
+  } else {
+    advice = " nor under the assets folder '" + assets_dir + "' (expected " + (fs::path(assets_dir) / relative).string() + ")";
+  }
   if (!d.urdf_source.empty()) advice += "; the URDF and its meshes come from " + d.urdf_source;
   // load_gripper prefixes the description file's name.
   throw Error("urdf '" + d.urdf + "' not found next to the description" + advice);

@@ -36,15 +36,10 @@ geometry::ObjectModel resolve_object(const std::string& spec, const std::string&
   const bool mesh_options = options.mass != 0.0 || options.scale != geometry::Vector3::Ones();
   QDGRASP_THROW_UNLESS(bare_mesh || !mesh_options, "--object '", spec, "': --mass and --scale apply to a bare mesh; ",
                        "an object URDF or a built-in model gives its own mass and mesh scale");
-  if (spec.rfind("builtin:", 0) == 0 || fs::is_regular_file(spec)) {
-    try {
-      return geometry::load_object(spec, options);
-    } catch (const Error& e) {
-      // The loader's own words name ObjectLoadOptions; the program's user has a flag for it.
-      if (bare_mesh && options.mass <= 0.0) throw Error(std::string(e.what()) + " (give it with --mass KG)");
-      throw;
-    }
-  }
+  // The loader checks the mass too, in the library's words; the program's user has a flag for it.
+  QDGRASP_THROW_UNLESS(!bare_mesh || options.mass > 0.0, spec, ": a bare mesh needs a mass > 0, got ", options.mass,
+                       " (give it with --mass KG)");
+  if (spec.rfind("builtin:", 0) == 0 || fs::is_regular_file(spec)) return geometry::load_object(spec, options);
   QDGRASP_THROW_UNLESS(!assets_dir.empty(), "--object '", spec,
                        "': not builtin:<name> and not a file; a name is looked up as <assets>/objects/", spec, "/",
                        spec, ".urdf, and no assets folder is set (set QDGRASP_ASSETS or pass --assets)");

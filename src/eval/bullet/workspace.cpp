@@ -12,7 +12,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using bullet::LinkData;
 using bullet::bt;
-using bullet::eigen;
 using gripper::JointType;
 
 // Collision filter groups: the hand collides with the object only (self-collision is off in the
