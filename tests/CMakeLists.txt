@@ -85,7 +85,7 @@ catch_discover_tests(qdgrasp_test_pipeline)
 
 # Datasets and metrics (io): coverage and reference sets.
 add_executable(qdgrasp_test_io io/test_coverage.cpp io/test_run_config.cpp io/test_evaluation_table.cpp
-  io/test_rewrite_schedule.cpp)
+  io/test_rewrite_schedule.cpp io/test_checkpoint.cpp)
 target_link_libraries(qdgrasp_test_io PRIVATE qdgrasp::io qdgrasp_catch_main qdgrasp_program_options)
 target_compile_definitions(qdgrasp_test_io PRIVATE QDGRASP_DEFAULT_ASSETS="${PROJECT_SOURCE_DIR}/../shared/assets")
 catch_discover_tests(qdgrasp_test_io)
@@ -122,4 +122,11 @@ if(TARGET qdgrasp)
     COMMAND ${CMAKE_COMMAND} -DQDGRASP=$<TARGET_FILE:qdgrasp> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_work
             -DPYTHON=${QDGRASP_H5PY_PYTHON} -DCHECK_H5=${CMAKE_CURRENT_SOURCE_DIR}/cli/check_acronym.py
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cmake)
+  if(QDGRASP_H5PY_PYTHON)
+    # SIGKILL at random moments, then --resume: the same dataset as the run never interrupted.
+    add_test(NAME qdgrasp_run_resume_after_kill
+      COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.py $<TARGET_FILE:qdgrasp>
+              ${CMAKE_CURRENT_BINARY_DIR}/resume_work 10)
+    set_tests_properties(qdgrasp_run_resume_after_kill PROPERTIES TIMEOUT 600)
+  endif()
 endif()

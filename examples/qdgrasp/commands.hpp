@@ -55,8 +55,16 @@ struct EvaluateOptions {
   std::string write_mjcf;  // --engine mujoco: write the generated MJCF model here
 };
 
+struct RunOptions {
+  /// Continue the run of `out` from its checkpoint (its config.yaml gives the configuration).
+  bool resume = false;
+  /// Print a line per generation and the final line (a dataset job prints its own progress).
+  bool progress = true;
+};
 /// `qdgrasp run`: the search, its dataset and files in `out` (or runs/<method>_seed<S>).
-int run(const io::RunConfig& rc, const std::string& out);
+int run(const io::RunConfig& rc, const std::string& out, const RunOptions& options = {});
+/// The checkpoint's run key of a configuration (io::run_key of its YAML without the thread count).
+[[nodiscard]] std::uint64_t run_key(const io::RunConfig& rc);
 /// `qdgrasp evaluate`: one pose, or a table of poses or genomes.
 int evaluate(const EvaluateOptions& o);
 /// `qdgrasp coverage`, `reference`, `export`: read finished runs.

@@ -43,6 +43,11 @@ int main(int argc, char** argv) {
   auto* o_threads = run_cmd->add_option("--threads", rc.search.threads, "evaluation threads (0 = all cores)")->capture_default_str();
   auto* o_seed = run_cmd->add_option("--seed", rc.search.seed, "seed of everything random")->capture_default_str();
   run_cmd->add_option("--out", out_dir, "run folder (default runs/<method>_seed<seed>)");
+  std::string resume_dir;
+  auto* o_resume = run_cmd->add_option("--resume", resume_dir,
+                                       "continue the run of this folder from its checkpoint (after a kill, a crash or "
+                                       "Ctrl-C): the same dataset as a run never interrupted; only --threads may be given")
+      ->check(CLI::ExistingDirectory);
   auto* o_assets = run_cmd->add_option("--assets", rc.assets, "assets folder (presets' URDFs, named objects); default $QDGRASP_ASSETS")->capture_default_str();
   auto* o_dr = run_cmd->add_option("--dr-trials", rc.physics.domain_randomisation.trials, "domain-randomised trials per successful grasp")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -132,6 +137,19 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*run_cmd && o_resume->count()) {
+      // The run's own config.yaml is its configuration; anything else would be another run.
+      for (const CLI::Option* o : run_cmd->get_options()) {
+        if (o != o_resume && o != o_threads && o->get_name() != "--help" && o->count() > 0) {
+          throw InvalidArgument("run --resume " + resume_dir + ": " + o->get_name() +
+                                " cannot be changed when resuming (the run's config.yaml is its configuration); "
+                                "only --threads may be given");
+        }
+      }
+      io::RunConfig resumed = io::load_run_config(fs::path(resume_dir) / "config.yaml");
+      if (o_threads->count()) resumed.search.threads = rc.search.threads;
+      return run(resumed, resume_dir, RunOptions{.resume = true});
+    }
     if (*run_cmd) {
       if (!config_file.empty()) {
         io::RunConfig file = io::load_run_config(config_file);

@@ -14,6 +14,7 @@
 
 #include "qdgrasp/eval/engines.hpp"
 #include "qdgrasp/io/acronym.hpp"
+#include "qdgrasp/io/checkpoint.hpp"
 #include "qdgrasp/io/coverage.hpp"
 #include "qdgrasp/io/evaluation_table.hpp"
 #include "qdgrasp/io/plots.hpp"
@@ -92,9 +93,30 @@ void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
   QDGRASP_THROW_UNLESS(out.good(), file.string(), ": write failed");
 }
 
+/// Writes `text` to `file` through a temporary file renamed into place: a reader (or a resumed
+/// dataset job checking what is complete) never sees half a file.
+void write_atomically(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  QDGRASP_THROW_UNLESS(!ec, file.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
+}
+
 }  // namespace
 
-int run(const io::RunConfig& rc, const std::string& out) {
+std::uint64_t run_key(const io::RunConfig& rc) {
+  io::RunConfig keyed = rc;
+  keyed.search.threads = 0;  // results do not depend on it
+  return io::run_key(io::run_config_yaml(keyed));
+}
+
+int run(const io::RunConfig& rc, const std::string& out, const RunOptions& options) {
   rc.validate();
   const Scene scene = load_scene(rc.hand, rc.object, rc.assets, rc.object_options());
   pipeline::SearchConfig config = rc.search;
@@ -108,7 +130,21 @@ int run(const io::RunConfig& rc, const std::string& out) {
   const fs::path dir = out.empty() ? fs::path("runs") / (config.method.name + "_seed" + std::to_string(config.seed)) : fs::path(out);
   fs::create_directories(dir);
   const std::string effective = io::run_config_yaml(rc);
-  std::ofstream(dir / "config.yaml") << effective;
+  // summary.json is written last: its presence says the run is complete.
+  fs::remove(dir / "summary.json");
+  if (!options.resume) write_atomically(dir / "config.yaml", effective);
+  // The checkpoint (io/checkpoint.hpp): every generation's results, appended as it completes; a
+  // resumed run replays them (GraspSearch::replay) and rewrites every other file of the folder.
+  const std::uint64_t key = run_key(rc);
+  const fs::path checkpoint_file = dir / "checkpoint.bin";
+  std::optional<io::CheckpointReader> replay;
+  if (options.resume) {
+    QDGRASP_THROW_UNLESS(fs::exists(checkpoint_file), checkpoint_file.string(),
+                         ": no checkpoint to resume from (the run never completed a generation); start it again");
+    replay.emplace(checkpoint_file, key);
+    search.replay([&replay](const pipeline::GraspRecord& asked) { return replay->recall(asked); });
+  }
+  io::CheckpointWriter checkpoint(checkpoint_file, key, replay ? replay->valid_bytes() : 0);
   // The mesh the HDF5 file's /object/file names, relative to the run folder (the mesh root).
   fs::create_directories(dir / "meshes");
   const std::string mesh_name = "meshes/" + (scene.object->name.empty() ? std::string("object") : scene.object->name) + ".obj";
@@ -149,6 +185,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
                         Eigen::Index(search.prior().genome_size(*scene.hand)));
   }
   const auto on_evaluations = [&](std::span<const pipeline::GraspRecord> batch) {
+    checkpoint.record(batch);
     if (!evaluations) return;
     for (const auto& r : batch) {
       prior::PriorResult grasp = prior::Invalid{r.result.message};
@@ -162,7 +199,25 @@ int run(const io::RunConfig& rc, const std::string& out) {
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const auto observer = [&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord> records) {
+  // Times reported = measured here + offset: a generation replayed from the checkpoint reports
+  // the times it took in the run that made it, and the later ones continue from there.
+  io::GenerationTimes offset;
+  const auto reported = [&](pipeline::IterationStats s) {
+    s.wall_seconds += offset.wall;
+    s.evaluation_seconds += offset.evaluation;
+    s.bookkeeping_seconds += offset.bookkeeping;
+    s.cpu_seconds += offset.cpu;
+    return s;
+  };
+  const auto replay_start = std::chrono::steady_clock::now();
+  const auto observer = [&](const pipeline::IterationStats& measured, std::span<const pipeline::GraspRecord> records) {
+    const bool replayed = replay && measured.generation < replay->generations();
+    if (replayed) {
+      const io::GenerationTimes& t = replay->times(measured.generation);
+      offset = {t.wall - measured.wall_seconds, t.evaluation - measured.evaluation_seconds,
+                t.bookkeeping - measured.bookkeeping_seconds, t.cpu - measured.cpu_seconds, t.io - io_seconds};
+    }
+    const pipeline::IterationStats s = reported(measured);
     const auto io0 = std::chrono::steady_clock::now();
     for (const auto& r : records) write_csv_row(grasps, r, *scene.object, cross);
     grasps.flush();
@@ -176,6 +231,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
       h5_schedule.written(dataset.size());
     }
     io_seconds += eval::seconds_since(io0);
+    const double io_reported = io_seconds + offset.io;
     for (const auto& r : records) {
       if (!r.result.success) continue;
       const auto p = scene.object->convert_point(r.result.base_pose.translation(), geometry::Frame::Com, reference_frame);
@@ -195,7 +251,7 @@ int run(const io::RunConfig& rc, const std::string& out) {
     const std::size_t new_cells = s.success_cells - previous.success_cells;
     const std::size_t new_evaluations = s.evaluations - previous.evaluations;
     const double new_cpu = s.cpu_seconds - previous.cpu_seconds;
-    stats << ',' << s.evaluation_seconds << ',' << s.bookkeeping_seconds << ',' << io_seconds << ','
+    stats << ',' << s.evaluation_seconds << ',' << s.bookkeeping_seconds << ',' << io_reported << ','
           << s.evaluations_reused << ',' << s.cpu_seconds << ',' << s.robust_cells << ',' << new_cells << ','
           << s.robust_cells - previous.robust_cells << ','
           << (new_evaluations > 0 ? double(new_cells) / double(new_evaluations) : 0.0) << ','
@@ -208,6 +264,19 @@ int run(const io::RunConfig& rc, const std::string& out) {
     stats << '\n';
     previous = s;
     stats.flush();
+    QDGRASP_THROW_UNLESS(grasps.good() && stats.good(), (dir / "grasps.csv").string(), " or ",
+                         (dir / "stats.csv").string(), ": write failed (disk full?)");
+    // The generation is complete once its files are written: only then does the checkpoint hold it.
+    if (replayed) {
+      checkpoint.discard();
+      if (measured.generation + 1 == replay->generations()) {
+        std::fprintf(stderr, "resumed %s: %zu generations (%zu valid evaluations) replayed from the checkpoint in %.1f s\n",
+                     dir.string().c_str(), replay->generations(), s.evaluations, eval::seconds_since(replay_start));
+      }
+      return !g_stop.load();
+    }
+    checkpoint.commit(s.generation, {s.wall_seconds, s.evaluation_seconds, s.bookkeeping_seconds, s.cpu_seconds, io_reported});
+    if (!options.progress) return !g_stop.load();
     const double rate = s.wall_seconds > 0 ? double(s.evaluations_all) / s.wall_seconds : 0.0;
     const double eta = rate > 0 ? double(config.budget > s.evaluations ? config.budget - s.evaluations : 0) / rate : 0.0;
     const std::string cov = reference ? ", cvg " + std::to_string(cvg.cvg()) : std::string();
@@ -220,7 +289,8 @@ int run(const io::RunConfig& rc, const std::string& out) {
                  s.evaluations_all, rate, s.successes, s.robust, s.success_cells, cov.c_str(), eta, tty ? "   " : "\n");
     return !g_stop.load();
   };
-  const pipeline::IterationStats last = search.run(observer, on_evaluations);
+  const pipeline::IterationStats last = reported(search.run(observer, on_evaluations));
+  io_seconds += offset.io;
   nlohmann::json arm_shares = nlohmann::json::object();  // the explore methods' last portfolio
   for (const auto& [arm, share] : last.arm_shares) arm_shares[arm] = share;
   if (tty) std::fputc('\n', stderr);
@@ -267,17 +337,19 @@ int run(const io::RunConfig& rc, const std::string& out) {
       {"qd_score", last.qd_score},
       {"candidates_redrawn", last.candidates_redrawn},
       {"arm_shares", arm_shares},
-      {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds}}},
+      {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds},
+                   {"checkpoint", checkpoint.seconds()}}},
       {"coverage", reference ? nlohmann::json(cvg.cvg()) : nlohmann::json(nullptr)},
       {"robust_coverage", reference ? nlohmann::json(cvg.robust_cvg()) : nlohmann::json(nullptr)},
       {"grid", {{"lower", {search.grid().lower.x(), search.grid().lower.y(), search.grid().lower.z()}},
                 {"upper", {search.grid().upper.x(), search.grid().upper.y(), search.grid().upper.z()}},
                 {"bins", search.grid().bins}}},
-      {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", mesh_name, "coverage.png",
+      {"resumed", options.resume},
+      {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", "checkpoint.bin", mesh_name, "coverage.png",
                  "coverage.svg", "heatmap.png", "nu_hist.png", "scene.glb"}}};
   if (evaluations) summary["files"].push_back("evaluations.csv");
-  std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
-  std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations (budget %zu; the run "
+  write_atomically(dir / "summary.json", summary.dump(2) + "\n");
+  if (options.progress) std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations (budget %zu; the run "
               "stops after the first generation that passes it) in %.1f s; dataset in %s\n",
               last.successes, last.robust, last.evaluations, config.budget, last.wall_seconds,
               fs::absolute(dir).string().c_str());

@@ -120,6 +120,7 @@ struct GraspSearch::Impl {
   std::unordered_set<std::size_t> robust_cells;  // outcome-grid cells holding a robust success
   std::unordered_set<std::size_t> success_poses;  // (outcome cell, direction bin) of the successes
   EvaluationObserver on_evaluations;
+  Recall recall;
 
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
        std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
@@ -157,6 +158,7 @@ struct GraspSearch::Impl {
     const auto n = std::size_t(genomes.cols());
     std::vector<eval::EvaluationRequest> requests;
     std::vector<std::size_t> simulated;  // records whose request is in `requests`
+    std::vector<std::size_t> recalled;   // records whose result a replay gave
     std::vector<GraspRecord> records(n);
     const bool reuse = reusing();
     std::vector<std::pair<std::size_t, std::size_t>> copies;  // (record, earlier record of this batch)
@@ -185,13 +187,23 @@ struct GraspSearch::Impl {
           continue;
         }
       }
+      // A result an interrupted run of this search recorded (GraspSearch::replay) stands for
+      // its simulation: the search goes on exactly as if it had been simulated again.
+      if (recall) {
+        if (auto recorded = recall(records[i])) {
+          records[i].result = std::move(*recorded);
+          recalled.push_back(i);
+          continue;
+        }
+      }
       requests.push_back(std::move(request));
       simulated.push_back(i);
     }
     auto results = evaluator->evaluate_batch(requests, config.threads);
-    for (std::size_t k = 0; k < simulated.size(); ++k) {
-      GraspRecord& r = records[simulated[k]];
-      r.result = std::move(results[k]);
+    for (std::size_t k = 0; k < simulated.size(); ++k) records[simulated[k]].result = std::move(results[k]);
+    simulated.insert(simulated.end(), recalled.begin(), recalled.end());
+    for (const std::size_t i : simulated) {
+      GraspRecord& r = records[i];
       if (repeats) repeats->emplace(genome_key(r.genome), r.result);
       // Simulated grasps only: an overlap costs a collision query to redo, and keeping every
       // one of them would hold a run's whole re-sampling history in memory.
@@ -565,6 +577,8 @@ IterationStats GraspSearch::run(const Observer& observer, const EvaluationObserv
   }
   return s.stats;
 }
+
+void GraspSearch::replay(Recall recall) { impl_->recall = std::move(recall); }
 
 const SearchConfig& GraspSearch::config() const noexcept { return impl_->config; }
 const BehaviourGrid& GraspSearch::grid() const noexcept { return impl_->grid; }

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -210,6 +211,15 @@ class GraspSearch {
   /// Runs until the budget is spent (stops after the generation in which the valid evaluations
   /// exceed it, protocol 1.3) or the observer says stop. Returns the last statistics.
   IterationStats run(const Observer& observer = {}, const EvaluationObserver& on_evaluations = {});
+
+  /// A deterministic replay (resuming an interrupted run, io/checkpoint.hpp): before simulating
+  /// an evaluation, the search asks `recall` for the result an earlier run of the same search
+  /// recorded for it (same seed and configuration, so the same id asks for the same genome); a
+  /// result it gives stands for the simulation, nullopt means simulate. Every other step (the
+  /// algorithm, its RNG streams, archives, reuse of results) runs as in the first run, so the run
+  /// rebuilds its whole state and continues bit for bit. Call before run().
+  using Recall = std::function<std::optional<eval::EvaluationResult>(const GraspRecord& asked)>;
+  void replay(Recall recall);
 
   [[nodiscard]] const SearchConfig& config() const noexcept;
   [[nodiscard]] const BehaviourGrid& grid() const noexcept;

@@ -1,0 +1,92 @@
+"""`qdgrasp run --resume` after SIGKILL at random moments gives the dataset of the run that was
+never interrupted: grasps.csv byte for byte, stats.csv in every column but the timings, every
+grasps.h5 dataset, evaluations.csv but its timing column.
+
+usage: test_resume.py QDGRASP WORKDIR [KILLS]
+Each method runs once uninterrupted, then again killed with SIGKILL after a random delay (anywhere
+from the scene's loading to the files' final writing), resumed, killed again, ..., and finally
+resumed to completion."""
+import json
+import os
+import random
+import shutil
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_compare import compare_runs  # noqa: E402
+
+qdgrasp, work = sys.argv[1], sys.argv[2]
+kills_main = int(sys.argv[3]) if len(sys.argv) > 3 else 10
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+rng = random.Random(20261220)
+
+# (method, extra flags, kills): the paper's ME_scs with many kills, then an explore method
+# (bandit, curiosity, cell rules), CMA-MAE (CMA-ES states) and the seed's random loop (repeats).
+CASES = [
+    ("contact_me_scs", ["--evaluations"], kills_main),
+    ("contact_explore", [], 2),
+    ("contact_cma_mae", [], 2),
+    ("contact_rand", ["--seed-random-baseline"], 2),
+]
+COMMON = ["--hand", "builtin:parallel", "--object", "builtin:mug", "--budget", "300", "--batch", "50",
+          "--threads", "2", "--seed", "3"]
+
+failures = []
+for method, extra, kills in CASES:
+    ref = os.path.join(work, method + "_ref")
+    t0 = time.monotonic()
+    subprocess.run([qdgrasp, "run", "--method", method, "--out", ref] + COMMON + extra, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t_ref = time.monotonic() - t0
+    run = os.path.join(work, method + "_killed")
+    args = [qdgrasp, "run", "--method", method, "--out", run] + COMMON + extra
+    done, killed_at = False, []
+    for k in range(kills):
+        # Short enough that most kills land before the run is done (a resumed attempt replays
+        # the completed generations in a fraction of a second and continues).
+        delay = rng.uniform(0.02, 0.3) * t_ref
+        p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            p.wait(timeout=delay)
+            done = p.returncode == 0  # finished before the kill came
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+            killed_at.append(round(delay, 2))
+        if done:
+            break
+        # The first attempt may be killed before its first generation: then there is nothing to
+        # resume from, and the run starts again.
+        if os.path.exists(os.path.join(run, "checkpoint.bin")) and os.path.exists(os.path.join(run, "config.yaml")):
+            args = [qdgrasp, "run", "--resume", run, "--threads", str(rng.choice([1, 2]))]
+    if not done:
+        subprocess.run(args, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    problems = compare_runs(ref, run)
+    summary = json.load(open(os.path.join(run, "summary.json")))
+    ref_summary = json.load(open(os.path.join(ref, "summary.json")))
+    for key in ("evaluations", "evaluations_all", "successes", "robust", "success_cells", "dataset_size"):
+        if summary[key] != ref_summary[key]:
+            problems.append(f"summary.json {key}: {summary[key]} resumed, {ref_summary[key]} uninterrupted")
+    print(f"{method}: uninterrupted {t_ref:.1f} s; killed at {killed_at} s; "
+          f"{'identical' if not problems else 'DIFFERENT'}")
+    failures += [f"{method}: {p}" for p in problems]
+
+# A checkpoint of another configuration is refused, naming the file.
+bad = os.path.join(work, "contact_me_scs_killed")
+with open(os.path.join(bad, "config.yaml")) as f:
+    text = f.read()
+with open(os.path.join(bad, "config.yaml"), "w") as f:
+    f.write(text.replace("budget: 300", "budget: 400"))
+r = subprocess.run([qdgrasp, "run", "--resume", bad], capture_output=True, text=True)
+if r.returncode != 2 or "checkpoint.bin" not in r.stderr or "another configuration" not in r.stderr:
+    failures.append(f"an edited config.yaml was not refused: status {r.returncode}, {r.stderr.strip()}")
+r = subprocess.run([qdgrasp, "run", "--resume", bad, "--budget", "10"], capture_output=True, text=True)
+if r.returncode != 2 or "--budget" not in r.stderr:
+    failures.append(f"--resume with --budget was not refused: status {r.returncode}, {r.stderr.strip()}")
+
+for f in failures:
+    print("FAIL:", f)
+sys.exit(1 if failures else 0)
