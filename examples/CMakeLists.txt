@@ -12,7 +12,8 @@ target_link_libraries(qdgrasp_example_custom_evaluator PRIVATE qdgrasp::eval qdg
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(yaml-cpp REQUIRED)
-add_executable(qdgrasp qdgrasp/main.cpp qdgrasp/run.cpp qdgrasp/evaluate.cpp qdgrasp/run_files.cpp qdgrasp/list.cpp)
+add_executable(qdgrasp qdgrasp/main.cpp qdgrasp/run.cpp qdgrasp/evaluate.cpp qdgrasp/run_files.cpp qdgrasp/list.cpp
+  qdgrasp/dataset.cpp)
 target_link_libraries(qdgrasp PRIVATE qdgrasp::io CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
   qdgrasp_program_options)
 install(TARGETS qdgrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

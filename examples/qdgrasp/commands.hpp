@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,8 +27,15 @@ struct Scene {
 
 inline Scene load_scene(const std::string& hand, const std::string& object, const std::string& assets,
                         const geometry::ObjectLoadOptions& object_options = {}) {
-  return {std::make_shared<const gripper::Gripper>(pipeline::resolve_gripper(hand, assets)),
-          std::make_shared<const geometry::ObjectModel>(pipeline::resolve_object(object, assets, object_options))};
+  Scene scene{std::make_shared<const gripper::Gripper>(pipeline::resolve_gripper(hand, assets)),
+              std::make_shared<const geometry::ObjectModel>(pipeline::resolve_object(object, assets, object_options))};
+  // What the loader decided for the user (a mass from a density, a centre of mass from the box)
+  // and objects the hand can hardly hold (wrong units): said, not silent, and not fatal.
+  for (const auto& w : scene.object->warnings) std::fprintf(stderr, "qdgrasp: %s: %s\n", object.c_str(), w.c_str());
+  for (const auto& w : pipeline::fit_warnings(*scene.hand, *scene.object)) {
+    std::fprintf(stderr, "qdgrasp: warning: %s\n", w.c_str());
+  }
+  return scene;
 }
 
 struct EvaluateOptions {
@@ -67,6 +75,21 @@ int run(const io::RunConfig& rc, const std::string& out, const RunOptions& optio
 [[nodiscard]] std::uint64_t run_key(const io::RunConfig& rc);
 /// `qdgrasp evaluate`: one pose, or a table of poses or genomes.
 int evaluate(const EvaluateOptions& o);
+struct DatasetOptions {
+  std::string out;
+  /// The plan (when any is given): objects (folders, list files, builtin:*, specs), hands, methods,
+  /// seeds, and the run configuration every job shares.
+  bool plan_given = false;
+  std::vector<std::string> objects, hands{"builtin:parallel"}, methods{"contact_me_scs"};
+  std::vector<std::uint64_t> seeds{0};
+  io::RunConfig base;
+  std::string shard = "0/1";
+  bool resume = false, status = false, merge = false;
+  unsigned threads = 0;
+};
+/// `qdgrasp dataset`: plan, run (a shard of) the jobs, --status, --merge.
+int dataset(const DatasetOptions& o);
+
 /// `qdgrasp coverage`, `reference`, `export`: read finished runs.
 int coverage(const std::string& run_dir, const std::string& reference_csv, const std::string& frame);
 int reference(const std::string& out_csv, const std::vector<std::string>& runs, const std::string& frame);

@@ -16,6 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// --units: the scale that turns a mesh's lengths into metres.
+double unit_scale(const std::string& units) { return units == "mm" ? 0.001 : units == "cm" ? 0.01 : 1.0; }
+
 const std::string kVersion = std::to_string(kVersionMajor) + "." + std::to_string(kVersionMinor) + "." +
                              std::to_string(kVersionPatch);
 
@@ -38,6 +41,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   auto* o_mass = run_cmd->add_option("--mass", rc.object_mass, "a bare mesh object's mass (kg; an object URDF brings its own)");
   auto* o_scale = run_cmd->add_option("--scale", rc.object_scale, "a bare mesh object's uniform scale (0.001 for millimetres)");
+  auto* o_density = run_cmd->add_option("--density", rc.object_density,
+                                        "a bare mesh object's density (kg/m^3) when no --mass is given (default 500, with a notice)");
+  std::string units;
+  auto* o_units = run_cmd->add_option("--units", units, "a bare mesh's length unit: mm, cm or m (sets --scale)")
+      ->check(CLI::IsMember({"mm", "cm", "m"}))->excludes(o_scale);
   auto* o_method = run_cmd->add_option("--method", method, "a method (qdgrasp list): the paper's, or qdgrasp's *_explore")->capture_default_str();
   auto* o_budget = run_cmd->add_option("--budget", rc.search.budget, "valid evaluations")->capture_default_str()->check(CLI::PositiveNumber);
   auto* o_threads = run_cmd->add_option("--threads", rc.search.threads, "evaluation threads (0 = all cores)")->capture_default_str();
@@ -77,6 +85,37 @@ int main(int argc, char** argv) {
   auto* o_record = run_cmd->add_flag("--evaluations", rc.record_evaluations,
                                      "also write evaluations.csv: every evaluation, valid or not (qdgrasp_bench_eval --from-run)");
 
+  DatasetOptions dso;
+  std::string dataset_config;
+  CLI::App* ds_cmd = app.add_subcommand("dataset", "objects x hands x methods x seeds as one dataset folder: in shards "
+                                                   "(Slurm arrays), resumable, merged per object and hand");
+  ds_cmd->add_option("--out", dso.out, "dataset folder")->required();
+  std::vector<CLI::Option*> plan_options = {
+      ds_cmd->add_option("--objects", dso.objects, "objects: folders (their object URDFs, else meshes), list files "
+                                                   "(.txt), builtin:*, or specs as run --object takes them"),
+      ds_cmd->add_option("--hands", dso.hands, "hands (as run --hand)")->capture_default_str(),
+      ds_cmd->add_option("--methods", dso.methods, "methods (qdgrasp list)")->capture_default_str(),
+      ds_cmd->add_option("--seeds", dso.seeds, "seeds")->capture_default_str(),
+      ds_cmd->add_option("--config", dataset_config, "the run configuration every job shares (YAML, as run --config)")
+          ->check(CLI::ExistingFile),
+      ds_cmd->add_option("--budget", dso.base.search.budget, "valid evaluations per job")->check(CLI::PositiveNumber),
+      ds_cmd->add_option("--batch", dso.base.search.batch_size, "population / offspring size")->check(CLI::PositiveNumber),
+      ds_cmd->add_option("--assets", dso.base.assets, "assets folder; default $QDGRASP_ASSETS"),
+      ds_cmd->add_option("--density", dso.base.object_density, "the bare meshes' density (kg/m^3; default 500, with a notice)"),
+      ds_cmd->add_option("--scale", dso.base.object_scale, "the bare meshes' uniform scale (ACRONYM's per-object scale)")};
+  std::string dataset_units;
+  plan_options.push_back(ds_cmd->add_option("--units", dataset_units, "the bare meshes' length unit: mm, cm or m (sets --scale)")
+                             ->check(CLI::IsMember({"mm", "cm", "m"}))->excludes(plan_options.back()));
+  ds_cmd->add_option("--threads", dso.threads, "evaluation threads per job (0 = all cores; Slurm: --cpus-per-task)")
+      ->capture_default_str();
+  ds_cmd->add_option("--shard", dso.shard, "run the jobs of shard i of N (job k is in shard k mod N), e.g. "
+                                           "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT")->capture_default_str();
+  ds_cmd->add_flag("--resume", dso.resume, "continue the dataset of --out: skip complete jobs (checked), continue "
+                                           "interrupted ones from their checkpoints");
+  auto* o_ds_status = ds_cmd->add_flag("--status", dso.status, "print every job's state and write index.csv");
+  auto* o_ds_merge = ds_cmd->add_flag("--merge", dso.merge, "build the merged view (grasps/, meshes/) from the complete jobs");
+  o_ds_status->excludes(o_ds_merge);
+
   std::string cov_run, cov_reference, cov_frame = "mesh";
   CLI::App* cov_cmd = app.add_subcommand("coverage", "cvg(G) of a run against a reference set");
   cov_cmd->add_option("--run", cov_run, "run folder")->required()->check(CLI::ExistingDirectory);
@@ -98,6 +137,10 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--object", eo.object, "object")->capture_default_str();
   eval_cmd->add_option("--mass", eo.scene.object_mass, "a bare mesh object's mass (kg)");
   eval_cmd->add_option("--scale", eo.scene.object_scale, "a bare mesh object's uniform scale");
+  eval_cmd->add_option("--density", eo.scene.object_density, "a bare mesh object's density (kg/m^3) without --mass");
+  std::string eval_units;
+  auto* o_eval_units = eval_cmd->add_option("--units", eval_units, "a bare mesh's length unit: mm, cm or m (sets --scale)")
+      ->check(CLI::IsMember({"mm", "cm", "m"}));
   eval_cmd->add_option("--assets", eo.assets, "assets folder; default $QDGRASP_ASSETS")->capture_default_str();
   auto* o_pose = eval_cmd->add_option("--pose", eo.pose, "x y z qx qy qz qw of the hand base")->expected(7);
   auto* o_poses = eval_cmd->add_option("--poses", eo.poses, "batch: a CSV of poses (id, x..qw, synergy, <joint>_init)")
@@ -158,6 +201,8 @@ int main(int argc, char** argv) {
         if (o_object->count()) file.object = rc.object;
         if (o_mass->count()) file.object_mass = rc.object_mass;
         if (o_scale->count()) file.object_scale = rc.object_scale;
+        if (o_density->count()) file.object_density = rc.object_density;
+        if (o_units->count()) file.object_scale = unit_scale(units);
         if (o_method->count()) file.search.method = pipeline::parse_method(method);
         if (o_budget->count()) file.search.budget = rc.search.budget;
         if (o_threads->count()) file.search.threads = rc.search.threads;
@@ -176,12 +221,31 @@ int main(int argc, char** argv) {
         if (o_engine->count()) file.engine = rc.engine;
         rc = file;
       } else {
+        if (o_units->count()) rc.object_scale = unit_scale(units);
         rc.search.method = pipeline::parse_method(method);
         eval::apply_physics_preset(rc.physics, physics_preset);
       }
       return run(rc, out_dir);
     }
+    if (*ds_cmd) {
+      for (const CLI::Option* o : plan_options) dso.plan_given = dso.plan_given || o->count() > 0;
+      QDGRASP_THROW_UNLESS(!dso.plan_given || !(dso.status || dso.merge),
+                           "dataset --status / --merge read the plan of --out; they take no plan flags");
+      if (dso.plan_given) {
+        QDGRASP_THROW_UNLESS(!dso.objects.empty(), "dataset: --objects is required to plan a dataset");
+        io::RunConfig base = dataset_config.empty() ? io::RunConfig{} : io::load_run_config(dataset_config);
+        if (plan_options[5]->count()) base.search.budget = dso.base.search.budget;
+        if (plan_options[6]->count()) base.search.batch_size = dso.base.search.batch_size;
+        if (plan_options[7]->count()) base.assets = dso.base.assets;
+        if (plan_options[8]->count()) base.object_density = dso.base.object_density;
+        if (plan_options[9]->count()) base.object_scale = dso.base.object_scale;
+        if (plan_options[10]->count()) base.object_scale = unit_scale(dataset_units);
+        dso.base = base;
+      }
+      return dataset(dso);
+    }
     if (*eval_cmd) {
+      if (o_eval_units->count()) eo.scene.object_scale = unit_scale(eval_units);
       eo.engine_given = o_eval_engine->count() > 0;
       eo.physics_given = o_eval_physics->count() > 0;
       return evaluate(eo);

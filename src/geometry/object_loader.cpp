@@ -4,6 +4,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/geometry/convex_decomposition.hpp"
@@ -100,8 +101,11 @@ ObjectModel load_object_urdf(const fs::path& file) {
 }
 
 ObjectModel load_object_mesh(const fs::path& file, const ObjectLoadOptions& options) {
-  QDGRASP_THROW_UNLESS(std::isfinite(options.mass) && options.mass > 0.0, file.string(),
-                       ": a bare mesh needs a mass > 0 (ObjectLoadOptions::mass), got ", options.mass);
+  QDGRASP_THROW_UNLESS(std::isfinite(options.density) && options.density >= 0.0, file.string(),
+                       ": density must be >= 0 kg/m^3, got ", options.density);
+  QDGRASP_THROW_UNLESS(std::isfinite(options.mass) && (options.mass > 0.0 || (options.mass == 0.0 && options.density > 0.0)),
+                       file.string(), ": a bare mesh needs a mass > 0 (ObjectLoadOptions::mass) or a density, got mass ",
+                       options.mass);
   ObjectModel object;
   object.name = file.stem().string();
   object.source = file.string();
@@ -118,6 +122,17 @@ ObjectModel load_object_mesh(const fs::path& file, const ObjectLoadOptions& opti
   } else {
     object.com_in_mesh = object.visual.bounds().center();
     object.warnings.push_back("visual mesh is not closed: centre of mass taken at the box centre");
+  }
+  if (options.mass == 0.0) {
+    const bool closed = object.visual.is_closed() && object.visual.signed_volume() > 0.0;
+    const double volume = closed ? object.visual.signed_volume() : convex_hull(object.visual.vertices).signed_volume();
+    QDGRASP_THROW_UNLESS(std::isfinite(volume) && volume > 0.0, file.string(),
+                         ": no mass given and the mesh encloses no volume to take one from its density");
+    object.mass = options.density * volume;
+    std::ostringstream why;
+    why << "mass " << object.mass << " kg from a density of " << options.density << " kg/m^3 and the "
+        << (closed ? "mesh's" : "convex hull's") << " volume of " << volume << " m^3";
+    object.warnings.push_back(why.str());
   }
   const fs::path collision_file = options.collision_file.empty() ? file : fs::path(options.collision_file);
   set_collision(object, load_mesh(collision_file, {options.scale}));

@@ -2,8 +2,12 @@
 #include "qdgrasp/io/acronym.hpp"
 
 #include <H5Cpp.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <functional>
+#include <limits>
+#include <map>
 
 #include "qdgrasp/version.hpp"
 
@@ -101,6 +105,178 @@ std::string export_frame_description(const gripper::Gripper& gripper) {
          std::to_string(gripper.description.approach_axis.x()) + ", " +
          std::to_string(gripper.description.approach_axis.y()) + ", " +
          std::to_string(gripper.description.approach_axis.z()) + "))";
+}
+
+namespace {
+
+/// The datasets under a group, by path relative to it ("qualities/bullet/fitness").
+void list_datasets(const H5::Group& group, const std::string& prefix, std::vector<std::string>& out) {
+  for (hsize_t i = 0; i < group.getNumObjs(); ++i) {
+    const std::string name = group.getObjnameByIdx(i);
+    const H5G_obj_t type = group.getObjTypeByIdx(i);
+    if (type == H5G_GROUP) list_datasets(group.openGroup(name), prefix + name + "/", out);
+    else if (type == H5G_DATASET) out.push_back(prefix + name);
+  }
+}
+
+std::vector<hsize_t> dims_of(const H5::DataSet& ds) {
+  const H5::DataSpace space = ds.getSpace();
+  std::vector<hsize_t> dims(std::size_t(std::max(space.getSimpleExtentNdims(), 0)));
+  if (!dims.empty()) space.getSimpleExtentDims(dims.data());
+  return dims;
+}
+
+std::vector<std::string> read_strings(const H5::DataSet& ds) {
+  const auto dims = dims_of(ds);
+  const hsize_t n = dims.empty() ? 0 : dims[0];
+  std::vector<char*> raw(n, nullptr);
+  const H5::StrType type = utf8_string();
+  if (n > 0) ds.read(raw.data(), type);
+  std::vector<std::string> out;
+  for (char* p : raw) out.emplace_back(p ? p : "");
+  if (n > 0) H5::DataSet::vlenReclaim(raw.data(), type, ds.getSpace());
+  return out;
+}
+
+/// A group, created with its parents when missing.
+H5::Group group_at(H5::Group root, const std::string& path) {
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t slash = path.find('/', start);
+    if (slash == std::string::npos) return root;
+    const std::string name = path.substr(start, slash - start);
+    root = root.nameExists(name) ? root.openGroup(name) : root.createGroup(name);
+    start = slash + 1;
+  }
+}
+
+}  // namespace
+
+std::size_t acronym_grasp_count(const std::filesystem::path& file) {
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File h5(file.string(), H5F_ACC_RDONLY);
+    const auto dims = dims_of(h5.openDataSet("grasps/transforms"));
+    QDGRASP_THROW_UNLESS(!dims.empty(), file.string(), ": /grasps/transforms is a scalar");
+    return std::size_t(dims[0]);
+  } catch (const H5::Exception& e) {
+    throw Error(file.string() + ": not a readable ACRONYM file (" + e.getFuncName() + ": " + e.getDetailMsg() + ")");
+  }
+}
+
+void merge_acronym(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,
+                   const std::vector<std::string>& names, const std::string& object_file) {
+  QDGRASP_THROW_UNLESS(!inputs.empty() && inputs.size() == names.size(), out.string(), ": merge needs inputs, one name each");
+  // Per process: two processes merging one dataset at once never write one temporary file.
+  const std::filesystem::path tmp = out.string() + ".tmp." + std::to_string(::getpid());
+  try {
+    H5::Exception::dontPrint();
+    std::vector<H5::H5File> in;
+    for (const auto& f : inputs) in.emplace_back(f.string(), H5F_ACC_RDONLY);
+    std::vector<std::string> datasets;
+    list_datasets(in[0].openGroup("grasps"), "", datasets);
+    std::vector<hsize_t> rows(in.size(), 0);
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      std::vector<std::string> mine;
+      list_datasets(in[k].openGroup("grasps"), "", mine);
+      QDGRASP_THROW_UNLESS(mine == datasets, inputs[k].string(), ": its /grasps datasets differ from ",
+                           inputs[0].string(), "'s (another configuration?)");
+      rows[k] = dims_of(in[k].openDataSet("grasps/transforms")).at(0);
+    }
+    hsize_t total = 0;
+    for (const hsize_t r : rows) total += r;
+
+    H5::H5File h5(tmp.string(), H5F_ACC_TRUNC);
+    H5::Group grasps = h5.createGroup("grasps");
+    for (const auto& path : datasets) {
+      H5::Group parent = group_at(grasps, path);
+      const std::string leaf = path.substr(path.rfind('/') == std::string::npos ? 0 : path.rfind('/') + 1);
+      if (path == "joint_names") {
+        const auto first = read_strings(in[0].openDataSet("grasps/joint_names"));
+        for (std::size_t k = 1; k < in.size(); ++k) {
+          QDGRASP_THROW_UNLESS(read_strings(in[k].openDataSet("grasps/joint_names")) == first, inputs[k].string(),
+                               ": /grasps/joint_names differ from ", inputs[0].string(), "'s (another hand?)");
+        }
+        write_strings(parent, leaf, first);
+        continue;
+      }
+      // The widest row among the inputs (genomes of different priors differ in width).
+      std::vector<hsize_t> dims;
+      for (std::size_t k = 0; k < in.size(); ++k) {
+        const auto d = dims_of(in[k].openDataSet("grasps/" + path));
+        QDGRASP_THROW_UNLESS(!d.empty() && d[0] == rows[k], inputs[k].string(), ": /grasps/", path, " has ",
+                             d.empty() ? 0 : d[0], " rows, /grasps/transforms ", rows[k]);
+        if (dims.empty()) dims = d;
+        QDGRASP_THROW_UNLESS(d.size() == dims.size(), inputs[k].string(), ": /grasps/", path, " has another rank");
+        for (std::size_t i = 1; i < d.size(); ++i) dims[i] = std::max(dims[i], d[i]);
+      }
+      dims[0] = total;
+      hsize_t width = 1;
+      for (std::size_t i = 1; i < dims.size(); ++i) width *= dims[i];
+      const bool floating = in[0].openDataSet("grasps/" + path).getTypeClass() == H5T_FLOAT;
+      std::vector<double> doubles;
+      std::vector<std::int64_t> ints;
+      for (std::size_t k = 0; k < in.size(); ++k) {
+        const H5::DataSet ds = in[k].openDataSet("grasps/" + path);
+        const auto d = dims_of(ds);
+        hsize_t w = 1;
+        for (std::size_t i = 1; i < d.size(); ++i) w *= d[i];
+        QDGRASP_THROW_UNLESS(floating || w == width, inputs[k].string(), ": /grasps/", path,
+                             " is narrower than the other inputs' and not a float dataset to pad");
+        QDGRASP_THROW_UNLESS(d.size() <= 2 || w == width, inputs[k].string(), ": /grasps/", path,
+                             " differs in shape from the other inputs'");
+        if (floating) {
+          std::vector<double> v(rows[k] * w);
+          if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+          for (hsize_t r = 0; r < rows[k]; ++r) {
+            doubles.insert(doubles.end(), v.begin() + std::ptrdiff_t(r * w), v.begin() + std::ptrdiff_t((r + 1) * w));
+            doubles.insert(doubles.end(), width - w, std::numeric_limits<double>::quiet_NaN());
+          }
+        } else {
+          std::vector<std::int64_t> v(rows[k] * w);
+          if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_INT64);
+          ints.insert(ints.end(), v.begin(), v.end());
+        }
+      }
+      if (floating) write_array(parent, leaf, dims, doubles, H5::PredType::NATIVE_DOUBLE);
+      else write_array(parent, leaf, dims, ints, H5::PredType::NATIVE_INT64);
+    }
+    std::vector<std::int64_t> source;
+    for (std::size_t k = 0; k < in.size(); ++k) source.insert(source.end(), rows[k], std::int64_t(k));
+    H5::Group qd = grasps.nameExists("qd") ? grasps.openGroup("qd") : grasps.createGroup("qd");
+    write_array(qd, "source", {total}, source, H5::PredType::NATIVE_INT64);
+    write_strings(h5, "sources", names);
+    // /object and /gripper as the first input has them, the mesh path as the merged view's.
+    for (const char* g : {"object", "gripper"}) {
+      QDGRASP_THROW_UNLESS(H5Ocopy(in[0].getId(), g, h5.getId(), g, H5P_DEFAULT, H5P_DEFAULT) >= 0,
+                           inputs[0].string(), ": cannot copy /", g);
+    }
+    H5::Group obj = h5.openGroup("object");
+    obj.unlink("file");
+    write_string(obj, "file", object_file);
+    for (int a = 0; a < in[0].getNumAttrs(); ++a) {
+      const H5::Attribute attr = in[0].openAttribute(unsigned(a));
+      const std::string name = attr.getName();
+      if (name == "seed" || name == "config") continue;
+      std::string value;
+      attr.read(attr.getStrType(), value);
+      attribute(h5, name, value);
+    }
+    attribute(h5, "merged", "qdgrasp dataset: " + std::to_string(in.size()) + " runs in one file, /sources names "
+                            "them and /grasps/qd/source gives each grasp's");
+    h5.close();
+  } catch (const H5::Exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error(out.string() + ": HDF5 error in " + e.getFuncName() + ": " + e.getDetailMsg());
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, out, ec);
+  QDGRASP_THROW_UNLESS(!ec, out.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
 }
 
 void write_acronym(const std::filesystem::path& file, std::span<const pipeline::GraspRecord> records,

@@ -35,6 +35,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"object"}, c.object);
   f(Path{"object_mass"}, c.object_mass);
   f(Path{"object_scale"}, c.object_scale);
+  f(Path{"object_density"}, c.object_density);
   f(Path{"assets"}, c.assets);
   f(Path{"reference"}, c.reference);
   f(Path{"reference_frame"}, c.reference_frame);
@@ -299,6 +300,8 @@ void RunConfig::validate() const {
                        object_mass);
   QDGRASP_THROW_UNLESS(std::isfinite(object_scale) && object_scale > 0.0, "object_scale: must be > 0, got ",
                        object_scale);
+  QDGRASP_THROW_UNLESS(std::isfinite(object_density) && object_density >= 0.0,
+                       "object_density: must be >= 0 (kg/m^3), got ", object_density);
   (void)parse_frame(reference_frame, "reference_frame");
   QDGRASP_THROW_UNLESS(finder_box == "seed" || finder_box == "object", "finder_box: must be seed or object, got '",
                        finder_box, "'");
@@ -311,6 +314,7 @@ void RunConfig::validate() const {
 geometry::ObjectLoadOptions RunConfig::object_options() const {
   geometry::ObjectLoadOptions o;
   o.mass = object_mass;
+  o.density = object_density;
   o.scale = geometry::Vector3::Constant(object_scale);
   return o;
 }
@@ -324,16 +328,11 @@ prior::PriorSceneOptions RunConfig::scene_options() const {
   return o;
 }
 
-RunConfig load_run_config(const std::filesystem::path& file, RunConfig base) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throw InvalidArgument(file.string() + ": " + e.what());
-  }
-  QDGRASP_THROW_UNLESS(root.IsMap() || root.IsNull(), file.string(), ": a run configuration is a map of keys");
+namespace {
+
+RunConfig read_run_config(const YAML::Node& root, const std::string& name, RunConfig base) {
+  QDGRASP_THROW_UNLESS(root.IsMap() || root.IsNull(), name, ": a run configuration is a map of keys");
   std::set<std::string> known = {"qdgrasp_version"};
-  const std::string name = file.string();
   // `physics: <preset>` sets its fields first (eval::apply_physics_preset); `protocol:` keys given
   // beside it override them.
   if (root.IsMap() && root["physics"]) {
@@ -354,6 +353,28 @@ RunConfig load_run_config(const std::filesystem::path& file, RunConfig base) {
     throw InvalidArgument(name + ": " + e.what());
   }
   return base;
+}
+
+}  // namespace
+
+RunConfig load_run_config(const std::filesystem::path& file, RunConfig base) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw InvalidArgument(file.string() + ": " + e.what());
+  }
+  return read_run_config(root, file.string(), std::move(base));
+}
+
+RunConfig parse_run_config(const std::string& text, const std::string& source, RunConfig base) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InvalidArgument(source + ": " + e.what());
+  }
+  return read_run_config(root, source, std::move(base));
 }
 
 std::string run_config_yaml(const RunConfig& config) {

@@ -33,12 +33,19 @@ geometry::ObjectModel resolve_object(const std::string& spec, const std::string&
   QDGRASP_THROW_UNLESS(!spec.empty(), "--object: empty");
   // A mass and a scale are a bare mesh's: an object URDF or a built-in model brings its own.
   const bool bare_mesh = fs::is_regular_file(spec) && fs::path(spec).extension() != ".urdf";
-  const bool mesh_options = options.mass != 0.0 || options.scale != geometry::Vector3::Ones();
-  QDGRASP_THROW_UNLESS(bare_mesh || !mesh_options, "--object '", spec, "': --mass and --scale apply to a bare mesh; ",
-                       "an object URDF or a built-in model gives its own mass and mesh scale");
-  // The loader checks the mass too, in the library's words; the program's user has a flag for it.
-  QDGRASP_THROW_UNLESS(!bare_mesh || options.mass > 0.0, spec, ": a bare mesh needs a mass > 0, got ", options.mass,
-                       " (give it with --mass KG)");
+  const bool mesh_options =
+      options.mass != 0.0 || options.density != 0.0 || options.scale != geometry::Vector3::Ones();
+  QDGRASP_THROW_UNLESS(bare_mesh || !mesh_options, "--object '", spec, "': --mass, --density, --scale and --units ",
+                       "apply to a bare mesh; an object URDF or a built-in model gives its own mass and mesh scale");
+  QDGRASP_THROW_UNLESS(!bare_mesh || options.mass >= 0.0, spec, ": --mass must be > 0, got ", options.mass);
+  if (bare_mesh && options.mass == 0.0 && options.density == 0.0) {
+    // Meshes from scans and CAD come without a mass: one from a stated density, said aloud.
+    geometry::ObjectLoadOptions with_density = options;
+    with_density.density = kDefaultObjectDensity;
+    geometry::ObjectModel object = geometry::load_object(spec, with_density);
+    object.warnings.back() += " (no --mass or --density given: qdgrasp's default density; give the object's own)";
+    return object;
+  }
   if (spec.rfind("builtin:", 0) == 0 || fs::is_regular_file(spec)) return geometry::load_object(spec, options);
   QDGRASP_THROW_UNLESS(!assets_dir.empty(), "--object '", spec,
                        "': not builtin:<name> and not a file; a name is looked up as <assets>/objects/", spec, "/",
@@ -47,6 +54,29 @@ geometry::ObjectModel resolve_object(const std::string& spec, const std::string&
   QDGRASP_THROW_UNLESS(fs::is_regular_file(urdf), "--object '", spec, "': not builtin:<name>, not a file, and no ",
                        urdf.string());
   return geometry::load_object(urdf.string(), options);
+}
+
+std::vector<std::string> fit_warnings(const gripper::Gripper& gripper, const geometry::ObjectModel& object) {
+  std::vector<std::string> out;
+  const geometry::Vector3 size = object.visual_bounds(geometry::Frame::Com).extent();
+  const double hand = gripper.open_bounds.extent().maxCoeff();
+  const auto say = [&](const std::string& what) {
+    std::ostringstream s;
+    s.precision(3);
+    s << object.name << " is " << size.x() << " x " << size.y() << " x " << size.z() << " m, the hand "
+      << gripper.description.name << " " << hand << " m across: " << what;
+    out.push_back(s.str());
+  };
+  if (size.maxCoeff() > 10.0 * hand) {
+    say("far larger than the hand can hold (a mesh in millimetres or centimetres? --units mm, or --scale)");
+  } else if (size.maxCoeff() < 0.05 * hand) {
+    say("far smaller than the hand can hold (a mesh in metres scaled down twice? check --scale / --units)");
+  } else if (gripper.description.max_opening > 0.0 && size.minCoeff() > gripper.description.max_opening) {
+    std::ostringstream s;
+    s << "its thinnest side is wider than the jaws open (" << gripper.description.max_opening << " m): few grasps";
+    say(s.str());
+  }
+  return out;
 }
 
 }  // namespace qdgrasp::pipeline

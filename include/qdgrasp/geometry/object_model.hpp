@@ -92,8 +92,11 @@ struct ObjectModel {
 
 /// Options for load_object.
 struct ObjectLoadOptions {
-  /// Mass for a bare mesh (an object URDF brings its own); must be > 0 then.
+  /// Mass for a bare mesh (an object URDF brings its own); must be > 0 then, unless `density` is.
   double mass = 0.0;
+  /// Density for a bare mesh without a mass (kg/m^3): mass = density x volume (the enclosed
+  /// volume of a closed mesh, else its convex hull's), said in the object's warnings.
+  double density = 0.0;
   /// Mesh scale for a bare mesh.
   Vector3 scale = Vector3::Ones();
   /// For a bare mesh: a separate collision file (e.g. a V-HACD OBJ); empty = the visual file.

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
@@ -67,6 +68,20 @@ class RewriteSchedule {
   std::size_t small_;
   std::size_t written_ = 0;
 };
+
+/// The number of grasps of an ACRONYM file (rows of /grasps/transforms). Throws qdgrasp::Error
+/// naming the file when it cannot be read.
+[[nodiscard]] std::size_t acronym_grasp_count(const std::filesystem::path& file);
+
+/// Concatenates qdgrasp's ACRONYM files of one object and one hand (the runs of a dataset) into
+/// `out`: every dataset under /grasps along its first axis, in input order (a float dataset
+/// narrower than the widest, e.g. the genomes of priors with fewer genes, padded with NaN;
+/// /grasps/joint_names must agree); /grasps/qd/source (N,) the index of each grasp's input and
+/// /sources (M,) the `names` of the inputs; /object and /gripper from the first input with
+/// /object/file set to `object_file`; the first input's root attributes but its seed and config.
+/// Written to `out`.tmp and renamed. Throws qdgrasp::Error naming the file that does not fit.
+void merge_acronym(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,
+                   const std::vector<std::string>& names, const std::string& object_file);
 
 /// Writes every record (positives and negatives). Throws qdgrasp::Error naming the file.
 void write_acronym(const std::filesystem::path& file, std::span<const pipeline::GraspRecord> records,

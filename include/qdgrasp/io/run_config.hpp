@@ -23,6 +23,8 @@ struct RunConfig {
   /// then) and a uniform scale of its vertices (e.g. 0.001 for a mesh in millimetres).
   double object_mass = 0.0;
   double object_scale = 1.0;
+  /// Without a mass: mass = density x volume (kg/m^3); neither given: pipeline::kDefaultObjectDensity.
+  double object_density = 0.0;
   std::string assets = pipeline::default_assets_dir();  // $QDGRASP_ASSETS, else none
   std::string reference;  // optional reference set for coverage
   std::string reference_frame = "mesh";  // its frame: mesh, or com (the seed's published sets)
@@ -51,6 +53,8 @@ struct RunConfig {
 
 /// Reads a YAML run configuration over `base` (keys not in the file keep base's values).
 [[nodiscard]] RunConfig load_run_config(const std::filesystem::path& file, RunConfig base = {});
+/// The same from YAML text; `source` names it in errors (e.g. "dataset.yaml, key 'config'").
+[[nodiscard]] RunConfig parse_run_config(const std::string& text, const std::string& source, RunConfig base = {});
 /// The configuration as YAML text (every key, so the file alone repeats the run).
 [[nodiscard]] std::string run_config_yaml(const RunConfig& config);
 

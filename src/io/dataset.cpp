@@ -1,0 +1,434 @@
+// A dataset job's plan, folder, shards, states and merged view (include/qdgrasp/io/dataset.hpp).
+#include "qdgrasp/io/dataset.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <functional>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/io/acronym.hpp"
+
+namespace qdgrasp::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::set<std::string> kMeshExtensions = {".obj", ".stl", ".ply", ".dae", ".off", ".glb", ".gltf", ".fbx"};
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return s;
+}
+
+std::vector<std::string> files_under(const fs::path& dir, const std::function<bool(const fs::path&)>& keep) {
+  std::vector<std::string> out;
+  for (const auto& entry : fs::recursive_directory_iterator(dir, fs::directory_options::follow_directory_symlink)) {
+    if (entry.is_regular_file() && keep(entry.path())) out.push_back(entry.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+/// Writes `text` to a temporary file beside `file` and renames it over `file`. `unique` names the
+/// temporary file per process, so two processes writing one file never mix their bytes.
+void write_renamed(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  QDGRASP_THROW_UNLESS(!ec, file.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
+}
+
+std::size_t csv_rows(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::size_t lines = 0;
+  std::string line;
+  while (std::getline(in, line)) ++lines;
+  return lines > 0 ? lines - 1 : 0;  // the header
+}
+
+}  // namespace
+
+std::string object_name(const std::string& spec) {
+  if (spec.rfind("builtin:", 0) == 0) return spec.substr(8);
+  const fs::path p(spec);
+  if (p.has_extension()) return p.stem().string();
+  return p.filename().string();
+}
+
+std::vector<std::string> expand_objects(const std::vector<std::string>& specs) {
+  std::vector<std::string> out;
+  for (const auto& spec : specs) {
+    std::vector<std::string> mine;
+    if (spec == "builtin:*") {
+      for (const auto& name : geometry::builtin_object_names()) mine.push_back("builtin:" + name);
+    } else if (fs::is_directory(spec)) {
+      mine = files_under(spec, [](const fs::path& p) { return lower(p.extension().string()) == ".urdf"; });
+      if (mine.empty()) {
+        mine = files_under(spec, [](const fs::path& p) { return kMeshExtensions.contains(lower(p.extension().string())); });
+      }
+      QDGRASP_THROW_UNLESS(!mine.empty(), "--objects '", spec, "': a folder with no object URDF and no mesh file (",
+                           "looked for .urdf, then .obj, .stl, .ply, .dae, .off, .glb, .gltf, .fbx)");
+    } else if (fs::is_regular_file(spec) && lower(fs::path(spec).extension().string()) == ".txt") {
+      std::ifstream in(spec);
+      std::string line;
+      for (std::size_t n = 1; std::getline(in, line); ++n) {
+        const auto hash = line.find('#');
+        if (hash != std::string::npos) line.erase(hash);
+        const auto b = line.find_first_not_of(" \t\r");
+        if (b == std::string::npos) continue;
+        line = line.substr(b, line.find_last_not_of(" \t\r") - b + 1);
+        // Relative paths in a list are relative to the list's folder.
+        const fs::path p(line);
+        if (line.rfind("builtin:", 0) != 0 && p.is_relative() && fs::exists(fs::path(spec).parent_path() / p)) {
+          line = (fs::path(spec).parent_path() / p).string();
+        }
+        mine.push_back(line);
+      }
+      QDGRASP_THROW_UNLESS(!mine.empty(), "--objects '", spec, "': a list file with no object in it");
+    } else {
+      mine.push_back(spec);
+    }
+    out.insert(out.end(), mine.begin(), mine.end());
+  }
+  QDGRASP_THROW_UNLESS(!out.empty(), "--objects: no object given");
+  std::map<std::string, std::string> by_name;
+  for (const auto& o : out) {
+    const auto [it, fresh] = by_name.emplace(object_name(o), o);
+    QDGRASP_THROW_UNLESS(fresh, "--objects: '", it->second, "' and '", o, "' share the name '", it->first,
+                         "' (job and file names); rename one or list them in separate datasets");
+  }
+  return out;
+}
+
+DatasetPlan plan_dataset(const RunConfig& base, const std::vector<std::string>& objects,
+                         const std::vector<std::string>& hands, const std::vector<std::string>& methods,
+                         const std::vector<std::uint64_t>& seeds) {
+  QDGRASP_THROW_UNLESS(!hands.empty(), "--hands: no hand given");
+  QDGRASP_THROW_UNLESS(!methods.empty(), "--methods: no method given");
+  QDGRASP_THROW_UNLESS(!seeds.empty(), "--seeds: no seed given");
+  for (const auto& m : methods) (void)pipeline::parse_method(m);
+  RunConfig shared = base;
+  shared.search.threads = 0;
+  DatasetPlan plan;
+  plan.config_text = run_config_yaml(shared);
+  std::set<std::string> names;
+  for (const auto& object : objects) {
+    for (const auto& hand : hands) {
+      for (const auto& method : methods) {
+        for (const auto seed : seeds) {
+          DatasetJob job;
+          job.index = plan.jobs.size();
+          job.object = object;
+          job.object_name = object_name(object);
+          job.hand = hand;
+          job.method = method;
+          job.seed = seed;
+          job.name = job.object_name + "__" + object_name(hand) + "__" + method + "__seed" + std::to_string(seed);
+          QDGRASP_THROW_UNLESS(names.insert(job.name).second, "dataset: two jobs named '", job.name,
+                               "' (a hand or seed listed twice?)");
+          plan.jobs.push_back(std::move(job));
+        }
+      }
+    }
+  }
+  return plan;
+}
+
+std::string dataset_yaml(const DatasetPlan& plan) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << "qdgrasp-dataset";
+  out << YAML::Key << "format_version" << YAML::Value << 1;
+  out << YAML::Key << "config" << YAML::Value << YAML::Literal << plan.config_text;
+  out << YAML::Key << "jobs" << YAML::Value << YAML::BeginSeq;
+  for (const auto& j : plan.jobs) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << j.name;
+    out << YAML::Key << "object" << YAML::Value << j.object;
+    out << YAML::Key << "hand" << YAML::Value << j.hand;
+    out << YAML::Key << "method" << YAML::Value << j.method;
+    out << YAML::Key << "seed" << YAML::Value << j.seed;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+DatasetPlan load_dataset_plan(const fs::path& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw InvalidArgument(file.string() + ": " + e.what());
+  }
+  const std::string name = file.string();
+  QDGRASP_THROW_UNLESS(root.IsMap() && root["format"] && root["format"].as<std::string>("") == "qdgrasp-dataset",
+                       name, ": not a qdgrasp dataset plan (no 'format: qdgrasp-dataset')");
+  QDGRASP_THROW_UNLESS(root["format_version"] && root["format_version"].as<int>(0) == 1, name,
+                       ": field 'format_version': this qdgrasp reads version 1");
+  QDGRASP_THROW_UNLESS(root["config"] && root["config"].IsScalar(), name, ": field 'config': missing or not text");
+  QDGRASP_THROW_UNLESS(root["jobs"] && root["jobs"].IsSequence(), name, ": field 'jobs': missing or not a list");
+  DatasetPlan plan;
+  plan.config_text = root["config"].as<std::string>();
+  (void)parse_run_config(plan.config_text, name + ", field 'config'");
+  try {
+    for (const auto& j : root["jobs"]) {
+      DatasetJob job;
+      job.index = plan.jobs.size();
+      job.name = j["name"].as<std::string>();
+      job.object = j["object"].as<std::string>();
+      job.object_name = object_name(job.object);
+      job.hand = j["hand"].as<std::string>();
+      job.method = j["method"].as<std::string>();
+      job.seed = j["seed"].as<std::uint64_t>();
+      plan.jobs.push_back(std::move(job));
+    }
+  } catch (const YAML::Exception& e) {
+    throw InvalidArgument(name + ": field 'jobs', entry " + std::to_string(plan.jobs.size()) + ": " + e.what());
+  }
+  return plan;
+}
+
+DatasetPlan create_or_check_plan(const fs::path& dir, const DatasetPlan& plan) {
+  fs::create_directories(dir / "runs");
+  const fs::path file = dir / "dataset.yaml";
+  const std::string text = dataset_yaml(plan);
+  if (!fs::exists(file)) {
+    // link() does not replace: of several processes creating the plan at once, one succeeds and
+    // the others read and compare what it wrote.
+    const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      out << text;
+      out.flush();
+      QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": write failed");
+    }
+    const int linked = ::link(tmp.c_str(), file.c_str());
+    const int error = errno;
+    fs::remove(tmp);
+    QDGRASP_THROW_UNLESS(linked == 0 || error == EEXIST, file.string(), ": cannot create: ", std::strerror(error));
+    if (linked == 0) return plan;
+  }
+  DatasetPlan existing = load_dataset_plan(file);
+  if (dataset_yaml(existing) == text) return existing;
+  std::string why = "its shared configuration differs";
+  if (existing.jobs.size() != plan.jobs.size()) {
+    why = "it plans " + std::to_string(existing.jobs.size()) + " jobs, these flags " + std::to_string(plan.jobs.size());
+  } else {
+    for (std::size_t k = 0; k < plan.jobs.size(); ++k) {
+      if (existing.jobs[k].name != plan.jobs[k].name || existing.jobs[k].object != plan.jobs[k].object) {
+        why = "job " + std::to_string(k) + " is '" + existing.jobs[k].name + "' there, '" + plan.jobs[k].name + "' here";
+        break;
+      }
+    }
+  }
+  throw InvalidArgument(file.string() + ": the folder holds another dataset (" + why +
+                        "); give its flags again, or only --out to continue it, or another --out");
+}
+
+RunConfig job_config(const DatasetPlan& plan, const DatasetJob& job) {
+  RunConfig c = parse_run_config(plan.config_text, "dataset.yaml, field 'config'");
+  c.hand = job.hand;
+  c.object = job.object;
+  c.search.method = pipeline::parse_method(job.method);
+  c.search.seed = job.seed;
+  return c;
+}
+
+Shard parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  Shard s;
+  try {
+    QDGRASP_THROW_UNLESS(slash != std::string::npos, "");
+    std::size_t used = 0;
+    s.index = std::stoul(text.substr(0, slash), &used);
+    QDGRASP_THROW_UNLESS(used == slash, "");
+    s.count = std::stoul(text.substr(slash + 1), &used);
+    QDGRASP_THROW_UNLESS(used == text.size() - slash - 1, "");
+  } catch (const std::exception&) {
+    throw InvalidArgument("--shard '" + text + "': expected i/N, e.g. 0/4 (Slurm: $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)");
+  }
+  QDGRASP_THROW_UNLESS(s.count > 0 && s.index < s.count, "--shard '", text, "': need 0 <= i < N");
+  return s;
+}
+
+const char* to_string(JobStatus status) {
+  switch (status) {
+    case JobStatus::Pending: return "pending";
+    case JobStatus::Running: return "running";
+    case JobStatus::Incomplete: return "incomplete";
+    case JobStatus::Done: return "done";
+    case JobStatus::Failed: return "failed";
+  }
+  return "?";
+}
+
+fs::path job_dir(const fs::path& dataset_dir, const DatasetJob& job) { return dataset_dir / "runs" / job.name; }
+
+JobLock::JobLock(const fs::path& dataset_dir, const DatasetJob& job) {
+  const fs::path file = dataset_dir / "runs" / (job.name + ".lock");
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  QDGRASP_THROW_UNLESS(fd >= 0, file.string(), ": cannot open: ", std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    fd_ = fd;
+  } else {
+    ::close(fd);
+  }
+}
+
+JobLock::~JobLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
+
+JobState job_state(const fs::path& dataset_dir, const DatasetJob& job, bool locked_here) {
+  JobState s;
+  const fs::path dir = job_dir(dataset_dir, job);
+  if (!locked_here) {
+    const fs::path lock = dataset_dir / "runs" / (job.name + ".lock");
+    const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      const bool busy = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+      ::close(fd);
+      if (busy) {
+        s.status = JobStatus::Running;
+        return s;
+      }
+    }
+  }
+  if (fs::exists(dir / "error.txt")) {
+    s.status = JobStatus::Failed;
+    std::ifstream in(dir / "error.txt");
+    std::getline(in, s.message);
+    return s;
+  }
+  if (!fs::exists(dir / "summary.json")) {
+    s.status = fs::exists(dir / "checkpoint.bin") ? JobStatus::Incomplete : JobStatus::Pending;
+    if (s.status == JobStatus::Incomplete) s.message = "interrupted: continues from its checkpoint";
+    return s;
+  }
+  s.status = JobStatus::Incomplete;
+  try {
+    // JSON is YAML: yaml-cpp reads it, no second parser needed here.
+    const YAML::Node summary = YAML::LoadFile((dir / "summary.json").string());
+    const auto field = [&](const char* key) {
+      QDGRASP_THROW_UNLESS(summary[key], "no field '", key, "'");
+      return summary[key];
+    };
+    s.grasps = field("dataset_size").as<std::size_t>();
+    s.successes = field("successes").as<std::size_t>();
+    s.robust = field("robust").as<std::size_t>();
+    s.evaluations = field("evaluations").as<std::size_t>();
+    s.wall_seconds = field("wall_seconds").as<double>();
+    if (field("interrupted").as<bool>()) {
+      s.message = "interrupted (Ctrl-C or SIGTERM): continues from its checkpoint";
+      return s;
+    }
+  } catch (const std::exception& e) {
+    s.message = std::string("summary.json unreadable: ") + e.what();
+    return s;
+  }
+  // Verified, not trusted: the files hold what the summary counts.
+  const std::size_t rows = csv_rows(dir / "grasps.csv");
+  if (rows != s.grasps) {
+    s.message = "grasps.csv has " + std::to_string(rows) + " grasps, summary.json " + std::to_string(s.grasps);
+    return s;
+  }
+  try {
+    const std::size_t h5 = acronym_grasp_count(dir / "grasps.h5");
+    if (h5 != s.grasps) {
+      s.message = "grasps.h5 has " + std::to_string(h5) + " grasps, summary.json " + std::to_string(s.grasps);
+      return s;
+    }
+  } catch (const Error& e) {
+    s.message = e.what();
+    return s;
+  }
+  s.status = JobStatus::Done;
+  return s;
+}
+
+void write_index(const fs::path& dataset_dir, const DatasetPlan& plan, const std::vector<JobState>& states) {
+  std::ostringstream out;
+  out.precision(6);
+  out << "job,name,object,hand,method,seed,status,grasps,successes,robust,evaluations,wall_seconds,file,message\n";
+  for (std::size_t k = 0; k < plan.jobs.size(); ++k) {
+    const auto& j = plan.jobs[k];
+    const auto& s = states.at(k);
+    std::string message = s.message;
+    std::replace(message.begin(), message.end(), '"', '\'');
+    out << j.index << ',' << j.name << ',' << j.object_name << ',' << j.hand << ',' << j.method << ',' << j.seed << ','
+        << to_string(s.status) << ',' << s.grasps << ',' << s.successes << ',' << s.robust << ',' << s.evaluations
+        << ',' << s.wall_seconds << ',' << (s.status == JobStatus::Done ? "runs/" + j.name + "/grasps.h5" : "") << ",\""
+        << message << "\"\n";
+  }
+  write_renamed(dataset_dir / "index.csv", out.str());
+}
+
+std::vector<MergedFile> merge_dataset(const fs::path& dataset_dir, const DatasetPlan& plan,
+                                      const std::vector<JobState>& states) {
+  // Pairs in the order their first job comes.
+  std::vector<std::pair<std::string, std::string>> pairs;
+  std::map<std::pair<std::string, std::string>, std::vector<std::size_t>> jobs_of;
+  for (const auto& j : plan.jobs) {
+    const auto key = std::make_pair(j.object_name, object_name(j.hand));
+    if (!jobs_of.contains(key)) pairs.push_back(key);
+    jobs_of[key].push_back(j.index);
+  }
+  fs::create_directories(dataset_dir / "grasps");
+  fs::create_directories(dataset_dir / "meshes");
+  std::vector<MergedFile> merged;
+  for (const auto& key : pairs) {
+    MergedFile m;
+    m.object_name = key.first;
+    m.hand = key.second;
+    m.file = "grasps/" + key.first + "__" + key.second + ".h5";
+    m.jobs_planned = jobs_of[key].size();
+    std::vector<fs::path> inputs;
+    std::vector<std::string> names;
+    for (const std::size_t k : jobs_of[key]) {
+      if (states.at(k).status != JobStatus::Done) continue;
+      inputs.push_back(job_dir(dataset_dir, plan.jobs[k]) / "grasps.h5");
+      names.push_back(plan.jobs[k].name);
+      m.grasps += states[k].grasps;
+    }
+    m.jobs = inputs.size();
+    if (inputs.empty()) {
+      fs::remove(dataset_dir / m.file);
+      continue;
+    }
+    // The run's mesh (meshes/<model name>.obj in its folder) as meshes/<object>.obj of the dataset.
+    const std::string mesh = "meshes/" + key.first + ".obj";
+    const fs::path run_meshes = inputs.front().parent_path() / "meshes";
+    for (const auto& entry : fs::directory_iterator(run_meshes)) {
+      if (entry.path().extension() == ".obj") {
+        const fs::path tmp = (dataset_dir / mesh).string() + ".tmp." + std::to_string(::getpid());
+        fs::copy_file(entry.path(), tmp, fs::copy_options::overwrite_existing);
+        fs::rename(tmp, dataset_dir / mesh);
+        break;
+      }
+    }
+    merge_acronym(dataset_dir / m.file, inputs, names, mesh);
+    merged.push_back(m);
+  }
+  return merged;
+}
+
+}  // namespace qdgrasp::io
