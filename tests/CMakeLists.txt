@@ -128,5 +128,17 @@ if(TARGET qdgrasp)
       COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.py $<TARGET_FILE:qdgrasp>
               ${CMAKE_CURRENT_BINARY_DIR}/resume_work 10)
     set_tests_properties(qdgrasp_run_resume_after_kill PROPERTIES TIMEOUT 600)
+    # qdgrasp dataset in local processes: two at once on one folder, SIGKILL mid-job + --resume,
+    # a broken object among good ones, refusals.
+    add_test(NAME qdgrasp_dataset_local
+      COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_dataset.py $<TARGET_FILE:qdgrasp>
+              ${CMAKE_CURRENT_BINARY_DIR}/dataset_work)
+    set_tests_properties(qdgrasp_dataset_local PROPERTIES TIMEOUT 600)
+    # A dataset as a Slurm job array on a localhost cluster equals the one-process dataset, also
+    # after a cancelled and resubmitted task (skipped, exit 77, where slurmd cannot start).
+    add_test(NAME qdgrasp_dataset_slurm_array
+      COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_dataset.py $<TARGET_FILE:qdgrasp>
+              ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm_work)
+    set_tests_properties(qdgrasp_dataset_slurm_array PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   endif()
 endif()

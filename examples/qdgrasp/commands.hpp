@@ -85,6 +85,7 @@ struct DatasetOptions {
   io::RunConfig base;
   std::string shard = "0/1";
   bool resume = false, status = false, merge = false;
+  bool plan_only = false;  // write dataset.yaml and index.csv, run nothing (before submitting an array)
   unsigned threads = 0;
 };
 /// `qdgrasp dataset`: plan, run (a shard of) the jobs, --status, --merge.

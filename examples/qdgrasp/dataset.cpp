@@ -87,7 +87,7 @@ int dataset(const DatasetOptions& o) {
 
   io::DatasetPlan plan;
   if (o.plan_given) {
-    QDGRASP_THROW_UNLESS(o.resume || !fs::exists(plan_file), plan_file.string(),
+    QDGRASP_THROW_UNLESS(o.resume || o.plan_only || !fs::exists(plan_file), plan_file.string(),
                          ": a dataset is there already; add --resume to continue it (the same flags, or only --out)");
     plan = io::create_or_check_plan(
         dir, io::plan_dataset(o.base, io::expand_objects(o.objects), o.hands, o.methods, o.seeds));
@@ -96,6 +96,11 @@ int dataset(const DatasetOptions& o) {
                          ": no dataset.yaml there; give --objects (and --hands, --methods, --seeds) to plan one");
     QDGRASP_THROW_UNLESS(o.resume, plan_file.string(), ": a dataset is there already; add --resume to continue it");
     plan = io::load_dataset_plan(plan_file);
+  }
+  if (o.plan_only) {
+    io::write_index(dir, plan, scan(dir, plan));
+    std::printf("dataset %s: %zu jobs planned in %s\n", dir.string().c_str(), plan.jobs.size(), plan_file.string().c_str());
+    return 0;
   }
   const io::Shard shard = io::parse_shard(o.shard);
   std::vector<const io::DatasetJob*> mine;

@@ -112,6 +112,8 @@ int main(int argc, char** argv) {
                                            "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT")->capture_default_str();
   ds_cmd->add_flag("--resume", dso.resume, "continue the dataset of --out: skip complete jobs (checked), continue "
                                            "interrupted ones from their checkpoints");
+  ds_cmd->add_flag("--plan-only", dso.plan_only, "write dataset.yaml (and index.csv) and run nothing: the step before "
+                                                 "submitting array tasks");
   auto* o_ds_status = ds_cmd->add_flag("--status", dso.status, "print every job's state and write index.csv");
   auto* o_ds_merge = ds_cmd->add_flag("--merge", dso.merge, "build the merged view (grasps/, meshes/) from the complete jobs");
   o_ds_status->excludes(o_ds_merge);
