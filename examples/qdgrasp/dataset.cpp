@@ -107,8 +107,8 @@ int dataset(const DatasetOptions& o) {
   for (const auto& job : plan.jobs) {
     if (shard.contains(job)) mine.push_back(&job);
   }
-  std::fprintf(stderr, "dataset %s: %zu jobs, shard %zu/%zu runs %zu of them\n", dir.string().c_str(), plan.jobs.size(),
-               shard.index, shard.count, mine.size());
+  std::fprintf(stderr, "dataset %s: %s; shard %zu/%zu has %zu of the jobs\n", dir.string().c_str(),
+               totals_line(totals(scan(dir, plan)), plan.jobs.size()).c_str(), shard.index, shard.count, mine.size());
   const auto t0 = std::chrono::steady_clock::now();
   double runs_seconds = 0.0;  // wall time of the runs this process made (their summary.json)
   std::size_t done = 0, ran = 0, failed = 0, elsewhere = 0;

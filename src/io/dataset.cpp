@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <fstream>
@@ -73,9 +74,97 @@ std::string object_name(const std::string& spec) {
   return p.filename().string();
 }
 
-std::vector<std::string> expand_objects(const std::vector<std::string>& specs) {
-  std::vector<std::string> out;
+namespace {
+
+/// A path in a list or table, relative to the list's folder when it names a file there.
+std::string relative_to(const std::string& list, const std::string& entry) {
+  const fs::path p(entry);
+  if (entry.rfind("builtin:", 0) != 0 && p.is_relative() && fs::exists(fs::path(list).parent_path() / p)) {
+    return (fs::path(list).parent_path() / p).string();
+  }
+  return entry;
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  std::string cell;
+  while (std::getline(in, cell, ',')) {
+    const auto b = cell.find_first_not_of(" \t\r");
+    cells.push_back(b == std::string::npos ? std::string() : cell.substr(b, cell.find_last_not_of(" \t\r") - b + 1));
+  }
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+std::vector<DatasetObject> read_object_table(const std::string& file) {
+  std::ifstream in(file);
+  QDGRASP_THROW_UNLESS(in.is_open(), "--objects '", file, "': cannot open the object table");
+  std::string line;
+  std::vector<std::string> header;
+  while (header.empty() && std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") != std::string::npos) header = split_csv_line(line);
+  }
+  const auto column = [&](const std::string& name) -> int {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : int(it - header.begin());
+  };
+  const int c_object = column("object"), c_mass = column("mass"), c_density = column("density"),
+            c_scale = column("scale"), c_units = column("units");
+  QDGRASP_THROW_UNLESS(c_object >= 0, file, ": an object table needs a header with an 'object' column (and optionally ",
+                       "mass, density, scale, units)");
+  for (const auto& h : header) {
+    QDGRASP_THROW_UNLESS(h == "object" || h == "mass" || h == "density" || h == "scale" || h == "units", file,
+                         ": unknown column '", h, "' (object, mass, density, scale, units)");
+  }
+  QDGRASP_THROW_UNLESS(c_scale < 0 || c_units < 0, file, ": give 'scale' or 'units', not both");
+  std::vector<DatasetObject> out;
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    const auto cells = split_csv_line(line);
+    QDGRASP_THROW_UNLESS(cells.size() == header.size(), file, ":", n, ": ", cells.size(), " cells, the header has ",
+                         header.size());
+    DatasetObject o;
+    o.spec = relative_to(file, cells[std::size_t(c_object)]);
+    QDGRASP_THROW_UNLESS(!o.spec.empty(), file, ":", n, ": column 'object' is empty");
+    const auto number = [&](int c, const char* name) {
+      if (c < 0 || cells[std::size_t(c)].empty()) return 0.0;
+      const std::string& text = cells[std::size_t(c)];
+      double v = 0.0;
+      std::size_t used = 0;
+      try {
+        v = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      QDGRASP_THROW_UNLESS(used == text.size() && std::isfinite(v) && v > 0.0, file, ":", n, ": column '", name,
+                           "': expected a number > 0, got '", text, "'");
+      return v;
+    };
+    o.mass = number(c_mass, "mass");
+    o.density = number(c_density, "density");
+    o.scale = number(c_scale, "scale");
+    if (c_units >= 0 && !cells[std::size_t(c_units)].empty()) {
+      const std::string& u = cells[std::size_t(c_units)];
+      QDGRASP_THROW_UNLESS(u == "mm" || u == "cm" || u == "m", file, ":", n, ": column 'units': mm, cm or m, got '", u, "'");
+      o.scale = u == "mm" ? 0.001 : u == "cm" ? 0.01 : 1.0;
+    }
+    out.push_back(std::move(o));
+  }
+  QDGRASP_THROW_UNLESS(!out.empty(), "--objects '", file, "': an object table with no object in it");
+  return out;
+}
+
+}  // namespace
+
+std::vector<DatasetObject> expand_objects(const std::vector<std::string>& specs) {
+  std::vector<DatasetObject> out;
   for (const auto& spec : specs) {
+    if (fs::is_regular_file(spec) && lower(fs::path(spec).extension().string()) == ".csv") {
+      const auto table = read_object_table(spec);
+      out.insert(out.end(), table.begin(), table.end());
+      continue;
+    }
     std::vector<std::string> mine;
     if (spec == "builtin:*") {
       for (const auto& name : geometry::builtin_object_names()) mine.push_back("builtin:" + name);
@@ -95,30 +184,25 @@ std::vector<std::string> expand_objects(const std::vector<std::string>& specs) {
         const auto b = line.find_first_not_of(" \t\r");
         if (b == std::string::npos) continue;
         line = line.substr(b, line.find_last_not_of(" \t\r") - b + 1);
-        // Relative paths in a list are relative to the list's folder.
-        const fs::path p(line);
-        if (line.rfind("builtin:", 0) != 0 && p.is_relative() && fs::exists(fs::path(spec).parent_path() / p)) {
-          line = (fs::path(spec).parent_path() / p).string();
-        }
-        mine.push_back(line);
+        mine.push_back(relative_to(spec, line));
       }
       QDGRASP_THROW_UNLESS(!mine.empty(), "--objects '", spec, "': a list file with no object in it");
     } else {
       mine.push_back(spec);
     }
-    out.insert(out.end(), mine.begin(), mine.end());
+    for (auto& m : mine) out.push_back({std::move(m)});
   }
   QDGRASP_THROW_UNLESS(!out.empty(), "--objects: no object given");
   std::map<std::string, std::string> by_name;
   for (const auto& o : out) {
-    const auto [it, fresh] = by_name.emplace(object_name(o), o);
-    QDGRASP_THROW_UNLESS(fresh, "--objects: '", it->second, "' and '", o, "' share the name '", it->first,
+    const auto [it, fresh] = by_name.emplace(object_name(o.spec), o.spec);
+    QDGRASP_THROW_UNLESS(fresh, "--objects: '", it->second, "' and '", o.spec, "' share the name '", it->first,
                          "' (job and file names); rename one or list them in separate datasets");
   }
   return out;
 }
 
-DatasetPlan plan_dataset(const RunConfig& base, const std::vector<std::string>& objects,
+DatasetPlan plan_dataset(const RunConfig& base, const std::vector<DatasetObject>& objects,
                          const std::vector<std::string>& hands, const std::vector<std::string>& methods,
                          const std::vector<std::uint64_t>& seeds) {
   QDGRASP_THROW_UNLESS(!hands.empty(), "--hands: no hand given");
@@ -136,8 +220,11 @@ DatasetPlan plan_dataset(const RunConfig& base, const std::vector<std::string>& 
         for (const auto seed : seeds) {
           DatasetJob job;
           job.index = plan.jobs.size();
-          job.object = object;
-          job.object_name = object_name(object);
+          job.object = object.spec;
+          job.object_name = object_name(object.spec);
+          job.mass = object.mass;
+          job.density = object.density;
+          job.scale = object.scale;
           job.hand = hand;
           job.method = method;
           job.seed = seed;
@@ -166,6 +253,10 @@ std::string dataset_yaml(const DatasetPlan& plan) {
     out << YAML::Key << "hand" << YAML::Value << j.hand;
     out << YAML::Key << "method" << YAML::Value << j.method;
     out << YAML::Key << "seed" << YAML::Value << j.seed;
+    // An object table's values; absent = the shared configuration's.
+    if (j.mass > 0.0) out << YAML::Key << "mass" << YAML::Value << j.mass;
+    if (j.density > 0.0) out << YAML::Key << "density" << YAML::Value << j.density;
+    if (j.scale > 0.0) out << YAML::Key << "scale" << YAML::Value << j.scale;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
@@ -199,6 +290,9 @@ DatasetPlan load_dataset_plan(const fs::path& file) {
       job.hand = j["hand"].as<std::string>();
       job.method = j["method"].as<std::string>();
       job.seed = j["seed"].as<std::uint64_t>();
+      job.mass = j["mass"] ? j["mass"].as<double>() : 0.0;
+      job.density = j["density"] ? j["density"].as<double>() : 0.0;
+      job.scale = j["scale"] ? j["scale"].as<double>() : 0.0;
       plan.jobs.push_back(std::move(job));
     }
   } catch (const YAML::Exception& e) {
@@ -250,6 +344,9 @@ RunConfig job_config(const DatasetPlan& plan, const DatasetJob& job) {
   c.object = job.object;
   c.search.method = pipeline::parse_method(job.method);
   c.search.seed = job.seed;
+  if (job.mass > 0.0) c.object_mass = job.mass;
+  if (job.density > 0.0) c.object_density = job.density;
+  if (job.scale > 0.0) c.object_scale = job.scale;
   return c;
 }
 
@@ -374,7 +471,7 @@ void write_index(const fs::path& dataset_dir, const DatasetPlan& plan, const std
     const auto& s = states.at(k);
     std::string message = s.message;
     std::replace(message.begin(), message.end(), '"', '\'');
-    out << j.index << ',' << j.name << ',' << j.object_name << ',' << j.hand << ',' << j.method << ',' << j.seed << ','
+    out << j.index << ',' << j.name << ',' << j.object << ',' << j.hand << ',' << j.method << ',' << j.seed << ','
         << to_string(s.status) << ',' << s.grasps << ',' << s.successes << ',' << s.robust << ',' << s.evaluations
         << ',' << s.wall_seconds << ',' << (s.status == JobStatus::Done ? "runs/" + j.name + "/grasps.h5" : "") << ",\""
         << message << "\"\n";

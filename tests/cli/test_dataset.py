@@ -93,17 +93,38 @@ for args, expected in [(["--out", one] + PLAN, "add --resume"),
     if r.returncode != 2 or expected not in r.stderr:
         failures.append(f"dataset {' '.join(args)}: expected exit 2 and '{expected}', got {r.returncode}: {r.stderr}")
 
-# A broken object among good ones: its job fails with the loader's message, the others complete.
+# An object table (a mesh in millimetres with its own mass) and a broken object among good ones:
+# the broken one's job fails with the loader's message, the others complete.
 broken = os.path.join(work, "broken.obj")
 with open(broken, "w") as f:
     f.write("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
+with open(os.path.join(work, "carton_mm.obj"), "w") as f:  # a 40 x 50 x 90 mm box, in millimetres
+    for x in (-20, 20):
+        for y in (-25, 25):
+            for z in (-45, 45):
+                f.write(f"v {x} {y} {z}\n")
+    for a, b, c in [(1, 3, 4), (1, 4, 2), (5, 6, 8), (5, 8, 7), (1, 2, 6), (1, 6, 5),
+                    (3, 7, 8), (3, 8, 4), (1, 5, 7), (1, 7, 3), (2, 4, 8), (2, 8, 6)]:
+        f.write(f"f {a} {b} {c}\n")
+table = os.path.join(work, "objects.csv")
+with open(table, "w") as f:
+    f.write("object,mass,units\nbuiltin:box,,\ncarton_mm.obj,0.12,mm\nbroken.obj,0.1,\n")
 bad = os.path.join(work, "bad")
-r = run(["--out", bad, "--objects", "builtin:box", broken, "--budget", "50", "--batch", "50"])
-states = {row["object"]: (row["status"], row["message"]) for row in index(bad)}
+r = run(["--out", bad, "--objects", table, "--budget", "50", "--batch", "50"])
+states = {row["name"].split("__")[0]: (row["status"], row["message"]) for row in index(bad)}
 if r.returncode != 2 or states.get("box", ("",))[0] != "done" or states.get("broken", ("",))[0] != "failed" \
-        or "broken.obj" not in states["broken"][1]:
-    failures.append(f"a broken object: exit {r.returncode}, states {states}\n{r.stderr}")
-print(f"broken object: {states.get('broken')}")
+        or "broken.obj" not in states["broken"][1] or states.get("carton_mm", ("",))[0] != "done":
+    failures.append(f"an object table with a broken object: exit {r.returncode}, states {states}\n{r.stderr}")
+config = open(os.path.join(bad, "runs", "carton_mm__parallel__contact_me_scs__seed0", "config.yaml")).read()
+if "object_mass: 0.12" not in config or "object_scale: 0.001" not in config:
+    failures.append(f"the object table's mass and units did not reach the job's config.yaml:\n{config}")
+print(f"object table: {states}")
+bad_table = os.path.join(work, "objects_bad.csv")
+with open(bad_table, "w") as f:
+    f.write("object,weight\nbuiltin:box,1\n")
+r = run(["--out", os.path.join(work, "bad2"), "--objects", bad_table])
+if r.returncode != 2 or "unknown column 'weight'" not in r.stderr:
+    failures.append(f"an object table with an unknown column: exit {r.returncode}: {r.stderr}")
 
 for f in failures:
     print("FAIL:", f)

@@ -117,7 +117,32 @@ TEST_CASE("load_object: bad input names the file, the field and the value", "[ge
   options.mass = 1.0;
   CHECK_THROWS_AS(load_object(nan_vertex.string(), options), qdgrasp::Error);
   CHECK_THROWS_WITH(load_object((dir.path / "box.obj").string()), Catch::Contains("needs a mass > 0") &&
-                                                                       Catch::Contains("got 0"));
+                                                                       Catch::Contains("got mass 0"));
+  ObjectLoadOptions negative;
+  negative.density = -1.0;
+  CHECK_THROWS_WITH(load_object((dir.path / "box.obj").string(), negative), Catch::Contains("density must be >= 0"));
   options.scale = Vector3(1, 1, 0);
   CHECK_THROWS_WITH(load_object((dir.path / "box.obj").string(), options), Catch::Contains("scale must be > 0"));
+}
+
+TEST_CASE("load_object: a bare mesh without a mass takes one from its density, and says so", "[geometry][object]") {
+  ScratchDir dir("density");
+  // A closed 2 x 4 x 6 cm box (volume 4.8e-5 m^3) and the same box open (one face missing).
+  const TriangleMesh box = shapes::box(Vector3(0.01, 0.02, 0.03));
+  dir.write("box.obj", to_obj({box}));
+  ObjectLoadOptions options;
+  options.density = 1000.0;
+  const ObjectModel closed = load_object((dir.path / "box.obj").string(), options);
+  CHECK(closed.mass == Approx(0.048).epsilon(1e-6));  // the OBJ text rounds the vertices
+  REQUIRE_FALSE(closed.warnings.empty());
+  CHECK_THAT(closed.warnings.back(), Catch::Contains("kg from a density of 1000") && Catch::Contains("mesh's volume"));
+  TriangleMesh open = box;
+  open.triangles.conservativeResize(3, open.triangles.cols() - 1);
+  dir.write("open.obj", to_obj({open}));
+  const ObjectModel hull = load_object((dir.path / "open.obj").string(), options);
+  CHECK(hull.mass == Approx(0.048).epsilon(1e-6));  // the convex hull's volume: the box's
+  CHECK_THAT(hull.warnings.back(), Catch::Contains("convex hull's volume"));
+  // A mass given wins over a density.
+  options.mass = 0.3;
+  CHECK(load_object((dir.path / "box.obj").string(), options).mass == 0.3);
 }

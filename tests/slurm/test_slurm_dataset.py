@@ -1,12 +1,13 @@
 """A dataset built by a Slurm job array equals the one built in one local process, and stays equal
 when an array task is cancelled mid-run and submitted again.
 
-usage: test_slurm_dataset.py QDGRASP SOURCE_DIR WORKDIR
+usage: test_slurm_dataset.py QDGRASP SOURCE_DIR WORKDIR [ASSETS]
 Starts a single-node Slurm on localhost (slurm_cluster.sh), builds 4 objects x 2 hands as an
 array of 4 tasks through examples/slurm/submit.sh, waits, and compares every job's grasps.csv (bytes),
 stats.csv (timing columns aside) and grasps.h5 datasets, and every merged grasps/*.h5, with the
 local dataset's. Then it cancels one array task while its job is half done, resubmits that task,
-merges again and compares again. Exit 77 (skipped) when slurmd cannot start on this machine."""
+merges again and compares again. With ASSETS, the same for its six YCB objects x the Panda and
+the Allegro (docs/benchmarks.md). Exit 77 (skipped) when slurmd cannot start on this machine."""
 import csv
 import os
 import re
@@ -42,6 +43,11 @@ with open(mesh, "w") as f:
         f.write(f"f {a} {b} {c}\n")
 PLAN = ["--objects", "builtin:*", mesh, "--hands", "builtin:parallel", os.path.join(source, "tests", "data", "gentle_parallel.yaml"),
         "--methods", "contact_me_scs", "--seeds", "0", "--budget", "150", "--batch", "50"]
+# With an assets folder (a benchmark, not the suite): its six YCB objects x the Panda and the Allegro.
+if len(sys.argv) > 4:
+    assets = os.path.abspath(sys.argv[4])
+    PLAN = ["--objects", os.path.join(assets, "objects"), "--hands", "panda_2f", "allegro", "--assets", assets,
+            "--methods", "contact_me_scs", "--seeds", "0", "--budget", "100", "--batch", "50"]
 TASKS = 4
 
 started = subprocess.run([cluster, "start", base], capture_output=True, text=True)
@@ -76,18 +82,21 @@ def wait_for(job_id, timeout=900):
 def compare_datasets(a, b, what):
     jobs = sorted(d for d in os.listdir(os.path.join(a, "runs")) if os.path.isdir(os.path.join(a, "runs", d)))
     problems = []
-    if len(jobs) != 8:
-        problems.append(f"{a}: {len(jobs)} job folders, expected 8")
+    with open(os.path.join(a, "index.csv"), newline="") as f:
+        planned = len(list(csv.DictReader(f)))
+    pairs = planned  # one method and one seed: a merged file per job
+    if len(jobs) != planned:
+        problems.append(f"{a}: {len(jobs)} job folders, {planned} planned")
     for job in jobs:
         problems += compare_runs(os.path.join(a, "runs", job), os.path.join(b, "runs", job))
     merged = sorted(os.listdir(os.path.join(a, "grasps")))
-    if merged != sorted(os.listdir(os.path.join(b, "grasps"))) or len(merged) != 8:
+    if merged != sorted(os.listdir(os.path.join(b, "grasps"))) or len(merged) != pairs:
         problems.append(f"merged files differ: {merged} vs {sorted(os.listdir(os.path.join(b, 'grasps')))}")
     for name in merged:
         problems += compare_h5(os.path.join(a, "grasps", name), os.path.join(b, "grasps", name))
     with open(os.path.join(b, "index.csv")) as f:
         rows = f.read().splitlines()[1:]
-    if len(rows) != 8 or any(",done," not in r for r in rows):
+    if len(rows) != planned or any(",done," not in r for r in rows):
         problems.append(f"{b}/index.csv: not every job done:\n" + "\n".join(rows))
     print(f"{what}: {len(jobs)} jobs and {len(merged)} merged files {'identical' if not problems else 'DIFFERENT'}")
     failures.extend(f"{what}: {p}" for p in problems)

@@ -39,6 +39,14 @@ struct DatasetJob {
   std::string hand;
   std::string method;
   std::uint64_t seed = 0;
+  /// The object's own mass (kg), density (kg/m^3) and scale from an object table; 0 = the plan's.
+  double mass = 0.0, density = 0.0, scale = 0.0;
+};
+
+/// An object of a dataset: its spec, and what an object table gives it (0 = the plan's value).
+struct DatasetObject {
+  std::string spec;
+  double mass = 0.0, density = 0.0, scale = 0.0;
 };
 
 struct DatasetPlan {
@@ -46,19 +54,23 @@ struct DatasetPlan {
   std::vector<DatasetJob> jobs;
 };
 
-/// The object specs of a dataset: each of `specs` is a folder (every object URDF under it,
+/// The objects of a dataset: each of `specs` is a folder (every object URDF under it,
 /// recursively; if it holds none, every mesh file under it), a list file (.txt: one spec per
-/// line, '#' comments), `builtin:*` (every built-in object), or one spec as --object takes it
-/// (builtin:<name>, a name under <assets>/objects, a URDF or mesh file). Sorted within a folder.
-/// Throws InvalidArgument naming the spec when it gives no object, or two objects share a name.
-[[nodiscard]] std::vector<std::string> expand_objects(const std::vector<std::string>& specs);
+/// line, '#' comments), an object table (.csv: a header naming an `object` column and optionally
+/// `mass` (kg), `density` (kg/m^3), `scale` or `units` (mm, cm, m), one object per row: what
+/// ACRONYM keeps per object), `builtin:*` (every built-in object), or one spec as --object takes
+/// it (builtin:<name>, a name under <assets>/objects, a URDF or mesh file). Sorted within a folder;
+/// relative paths in a list or table are relative to its folder. Throws InvalidArgument naming
+/// the spec (and the file, line, column and value) when it gives no object or a bad value, or
+/// when two objects share a name.
+[[nodiscard]] std::vector<DatasetObject> expand_objects(const std::vector<std::string>& specs);
 /// The name an object gets in job and file names: the file's stem, the built-in's name, or a
 /// name under the assets folder as it is.
 [[nodiscard]] std::string object_name(const std::string& object_spec);
 
 /// The jobs in their fixed order. `base` is every job's configuration but hand, object, method
 /// and seed (its thread count is the process's, not the plan's).
-[[nodiscard]] DatasetPlan plan_dataset(const RunConfig& base, const std::vector<std::string>& objects,
+[[nodiscard]] DatasetPlan plan_dataset(const RunConfig& base, const std::vector<DatasetObject>& objects,
                                        const std::vector<std::string>& hands, const std::vector<std::string>& methods,
                                        const std::vector<std::uint64_t>& seeds);
 [[nodiscard]] std::string dataset_yaml(const DatasetPlan& plan);
@@ -68,7 +80,8 @@ struct DatasetPlan {
 /// once, one writes it); an existing one must hold the same plan, or InvalidArgument says how
 /// they differ. Returns the plan in the folder.
 DatasetPlan create_or_check_plan(const std::filesystem::path& dir, const DatasetPlan& plan);
-/// A job's run configuration: the plan's, with the job's hand, object, method and seed.
+/// A job's run configuration: the plan's, with the job's hand, object, method and seed (and the
+/// object's mass, density and scale from a table).
 [[nodiscard]] RunConfig job_config(const DatasetPlan& plan, const DatasetJob& job);
 
 /// `--shard i/N` (0 <= i < N): job k belongs to shard k mod N.
