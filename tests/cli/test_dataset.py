@@ -10,13 +10,17 @@ import subprocess
 import sys
 import time
 
+import h5py
+import numpy as np
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_compare import compare_h5, compare_runs  # noqa: E402
 
 qdgrasp, work = sys.argv[1], os.path.abspath(sys.argv[2])
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
-PLAN = ["--objects", "builtin:*", "--hands", "builtin:parallel", "--methods", "contact_me_scs", "contact_rand",
+# Two priors with genomes of different widths (contact 7 genes, antipodal 4): the merged files pad.
+PLAN = ["--objects", "builtin:*", "--hands", "builtin:parallel", "--methods", "contact_me_scs", "antipodal_rand",
         "--seeds", "0", "--budget", "100", "--batch", "50"]
 failures = []
 
@@ -47,6 +51,30 @@ one = os.path.join(work, "one")
 r = run(["--out", one, "--threads", "2"] + PLAN)
 if r.returncode != 0 or len(os.listdir(os.path.join(one, "grasps"))) != 3:
     failures.append(f"one-process dataset: exit {r.returncode}\n{r.stdout}{r.stderr}")
+
+# The merged view: every grasp of every run, in job order, each /grasps dataset equal to its run's
+# (narrower genomes padded with NaN), /sources naming the runs.
+for name in sorted(os.listdir(os.path.join(one, "grasps"))):
+    with h5py.File(os.path.join(one, "grasps", name), "r") as m:
+        sources = [x.decode() for x in m["sources"][()]]
+        source = m["grasps/qd/source"][()]
+        for k, run_name in enumerate(sources):
+            with h5py.File(os.path.join(one, "runs", run_name, "grasps.h5"), "r") as r1:
+                def check(path, obj):
+                    if not isinstance(obj, h5py.Dataset) or path == "joint_names":
+                        return
+                    mine, merged = obj[()], m["grasps/" + path][()][source == k]
+                    if mine.ndim == 2 and mine.shape[1] < merged.shape[1]:
+                        if not np.isnan(merged[:, mine.shape[1]:]).all():
+                            failures.append(f"{name}: /grasps/{path} of {run_name} not padded with NaN")
+                        merged = merged[:, :mine.shape[1]]
+                    if not np.array_equal(mine, merged, equal_nan=mine.dtype.kind == "f"):
+                        failures.append(f"{name}: /grasps/{path} rows of {run_name} differ from the run's")
+                r1["grasps"].visititems(check)
+        if m["object/file"][()].decode() != "meshes/" + name.split("__")[0] + ".obj":
+            failures.append(f"{name}: /object/file {m['object/file'][()]}")
+    if not os.path.exists(os.path.join(one, "meshes", name.split("__")[0] + ".obj")):
+        failures.append(f"{name}: its mesh is not under meshes/")
 
 # Two processes on one folder at once (each takes the jobs it can lock), then a third that
 # finds everything done.
