@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "qdgrasp/io/dataset.hpp"
+#include "qdgrasp/io/file_lock.hpp"
 #include "commands.hpp"
 
 namespace qdgrasp::program {
@@ -124,7 +125,7 @@ int dataset(const DatasetOptions& o) {
     bool resume = false;
     int status = 0;
     {
-      const io::JobLock lock(dir, job);
+      const io::FileLock lock(io::job_lock_file(dir, job));
       if (!lock.held()) {  // another process (a resubmitted array task?) runs it
         ++elsewhere;
         std::fprintf(stderr, "  %s: running in another process, left to it\n", job.name.c_str());

@@ -17,6 +17,7 @@
 #include "qdgrasp/io/checkpoint.hpp"
 #include "qdgrasp/io/coverage.hpp"
 #include "qdgrasp/io/evaluation_table.hpp"
+#include "qdgrasp/io/file_lock.hpp"
 #include "qdgrasp/io/plots.hpp"
 #include "qdgrasp/io/scene.hpp"
 #include "commands.hpp"
@@ -129,6 +130,11 @@ int run(const io::RunConfig& rc, const std::string& out, const RunOptions& optio
   pipeline::GraspSearch search(scene.hand, scene.object, evaluator, config);
   const fs::path dir = out.empty() ? fs::path("runs") / (config.method.name + "_seed" + std::to_string(config.seed)) : fs::path(out);
   fs::create_directories(dir);
+  // One process writes a run folder at a time: a second run or a --resume while the first still
+  // runs would interleave their checkpoints and files. Nothing is touched before this.
+  const io::FileLock lock(dir / "run.lock");
+  QDGRASP_THROW_UNLESS(lock.held(), dir.string(), ": another qdgrasp process is writing this run folder; wait for ",
+                       "it to end or stop it (Ctrl-C), then run or --resume again");
   const std::string effective = io::run_config_yaml(rc);
   // summary.json is written last: its presence says the run is complete.
   fs::remove(dir / "summary.json");

@@ -1,8 +1,6 @@
 // A dataset job's plan, folder, shards, states and merged view (include/qdgrasp/io/dataset.hpp).
 #include "qdgrasp/io/dataset.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <yaml-cpp/yaml.h>
@@ -19,6 +17,7 @@
 
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/io/acronym.hpp"
+#include "qdgrasp/io/file_lock.hpp"
 
 namespace qdgrasp::io {
 
@@ -380,35 +379,16 @@ const char* to_string(JobStatus status) {
 
 fs::path job_dir(const fs::path& dataset_dir, const DatasetJob& job) { return dataset_dir / "runs" / job.name; }
 
-JobLock::JobLock(const fs::path& dataset_dir, const DatasetJob& job) {
-  const fs::path file = dataset_dir / "runs" / (job.name + ".lock");
-  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  QDGRASP_THROW_UNLESS(fd >= 0, file.string(), ": cannot open: ", std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
-    fd_ = fd;
-  } else {
-    ::close(fd);
-  }
-}
-
-JobLock::~JobLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the lock
+fs::path job_lock_file(const fs::path& dataset_dir, const DatasetJob& job) {
+  return dataset_dir / "runs" / (job.name + ".lock");
 }
 
 JobState job_state(const fs::path& dataset_dir, const DatasetJob& job, bool locked_here) {
   JobState s;
   const fs::path dir = job_dir(dataset_dir, job);
-  if (!locked_here) {
-    const fs::path lock = dataset_dir / "runs" / (job.name + ".lock");
-    const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0) {
-      const bool busy = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
-      ::close(fd);
-      if (busy) {
-        s.status = JobStatus::Running;
-        return s;
-      }
-    }
+  if (!locked_here && !FileLock(job_lock_file(dataset_dir, job), /*create=*/false).held()) {
+    s.status = JobStatus::Running;
+    return s;
   }
   if (fs::exists(dir / "error.txt")) {
     s.status = JobStatus::Failed;

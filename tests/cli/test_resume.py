@@ -74,6 +74,19 @@ for method, extra, kills in CASES:
           f"{'identical' if not problems else 'DIFFERENT'}")
     failures += [f"{method}: {p}" for p in problems]
 
+# A second process on a run folder in use (a --resume while the run still runs) is refused, and
+# the running one is untouched.
+busy = os.path.join(work, "busy")
+first = subprocess.Popen([qdgrasp, "run", "--method", "contact_me_scs", "--out", busy] + COMMON + CASES[0][1],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+while not os.path.exists(os.path.join(busy, "checkpoint.bin")) or os.path.getsize(os.path.join(busy, "checkpoint.bin")) <= 24:
+    time.sleep(0.05)
+second = subprocess.run([qdgrasp, "run", "--resume", busy], capture_output=True, text=True)
+if second.returncode != 2 or "another qdgrasp process is writing this run folder" not in second.stderr:
+    failures.append(f"a --resume into a running run was not refused: {second.returncode}, {second.stderr.strip()}")
+first.wait()
+failures += [f"the run beside a refused --resume: {p}" for p in compare_runs(os.path.join(work, "contact_me_scs_ref"), busy)]
+
 # A checkpoint of another configuration is refused, naming the file.
 bad = os.path.join(work, "contact_me_scs_killed")
 with open(os.path.join(bad, "config.yaml")) as f:

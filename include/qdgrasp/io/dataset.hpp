@@ -114,19 +114,8 @@ struct JobState {
 [[nodiscard]] JobState job_state(const std::filesystem::path& dataset_dir, const DatasetJob& job,
                                  bool locked_here = false);
 
-/// An exclusive, non-blocking lock on runs/<job>.lock (flock): held while a process runs the job,
-/// released when it ends or dies.
-class JobLock {
- public:
-  JobLock(const std::filesystem::path& dataset_dir, const DatasetJob& job);
-  ~JobLock();
-  JobLock(const JobLock&) = delete;
-  JobLock& operator=(const JobLock&) = delete;
-  [[nodiscard]] bool held() const noexcept { return fd_ >= 0; }
-
- private:
-  int fd_ = -1;
-};
+/// runs/<job>.lock: the io::FileLock a process holds while it runs the job.
+[[nodiscard]] std::filesystem::path job_lock_file(const std::filesystem::path& dataset_dir, const DatasetJob& job);
 
 /// index.csv from every job's state, renamed into place (the same rows whichever process writes it).
 void write_index(const std::filesystem::path& dataset_dir, const DatasetPlan& plan, const std::vector<JobState>& states);
