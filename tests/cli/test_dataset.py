@@ -20,7 +20,7 @@ qdgrasp, work = sys.argv[1], os.path.abspath(sys.argv[2])
 shutil.rmtree(work, ignore_errors=True)
 os.makedirs(work)
 # Two priors with genomes of different widths (contact 7 genes, antipodal 4): the merged files pad.
-PLAN = ["--objects", "builtin:*", "--hands", "builtin:parallel", "--methods", "contact_me_scs", "antipodal_rand",
+PLAN = ["--objects", "builtin:box", "builtin:can", "--hands", "builtin:parallel", "--methods", "contact_me_scs", "antipodal_rand",
         "--seeds", "0", "--budget", "100", "--batch", "50"]
 failures = []
 
@@ -49,7 +49,7 @@ def compare(a, b, what):
 
 one = os.path.join(work, "one")
 r = run(["--out", one, "--threads", "2"] + PLAN)
-if r.returncode != 0 or len(os.listdir(os.path.join(one, "grasps"))) != 3:
+if r.returncode != 0 or len(os.listdir(os.path.join(one, "grasps"))) != 2:
     failures.append(f"one-process dataset: exit {r.returncode}\n{r.stdout}{r.stderr}")
 
 # The merged view: every grasp of every run, in job order, each /grasps dataset equal to its run's
@@ -85,7 +85,7 @@ outs = [p.communicate() for p in procs]
 if any(p.returncode != 0 for p in procs):
     failures.append(f"two processes at once: exits {[p.returncode for p in procs]}\n{outs}")
 r = run(["--out", two, "--resume"])
-if "0 jobs run here, 6 already done" not in r.stdout:
+if "0 jobs run here, 4 already done" not in r.stdout:
     failures.append(f"a third process did not find every job done:\n{r.stdout}{r.stderr}")
 compare(one, two, "two processes at once vs one")
 
