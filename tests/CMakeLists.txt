@@ -108,6 +108,20 @@ if(TARGET qdgrasp_example_custom_prior)
   add_test(NAME example_lp_sphere_cma_mae COMMAND qdgrasp_example_lp_sphere)
   add_test(NAME example_custom_evaluator COMMAND qdgrasp_example_custom_evaluator)
 endif()
+# The Python module (python/): pytest on Debian's python3 with the build tree on PYTHONPATH.
+if(TARGET qdgrasp_python)
+  execute_process(COMMAND ${QDGRASP_PYTHON_EXECUTABLE} -c "import pytest, numpy" RESULT_VARIABLE no_pytest
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(no_pytest EQUAL 0)
+    add_test(NAME python_bindings
+      COMMAND ${QDGRASP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python_bindings PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${QDGRASP_PYTHON_DIR};QDGRASP_PROGRAM=$<$<TARGET_EXISTS:qdgrasp>:$<TARGET_FILE:qdgrasp>>")
+  else()
+    message(STATUS "qdgrasp: the Python module's tests need python3-pytest and python3-numpy")
+  endif()
+endif()
+
 if(TARGET qdgrasp)
   # Debian's python3 with python3-h5py reads grasps.h5 back with the ACRONYM loaders' statements.
   find_program(QDGRASP_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
