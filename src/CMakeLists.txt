@@ -108,7 +108,7 @@ pkg_check_modules(QDGRASP_HDF5 REQUIRED IMPORTED_TARGET hdf5)
 find_library(QDGRASP_HDF5_CPP_LIBRARY NAMES hdf5_cpp hdf5_serial_cpp HINTS ${QDGRASP_HDF5_LIBRARY_DIRS} REQUIRED)
 qdgrasp_add_component(io
   SOURCES io/acronym_writer.cpp io/coverage.cpp io/run_config.cpp io/plots.cpp io/scene_writer.cpp io/export.cpp
-          io/evaluation_table.cpp io/seed_scene.cpp io/checkpoint.cpp io/dataset.cpp io/file_lock.cpp
+          io/evaluation_table.cpp io/seed_scene.cpp io/checkpoint.cpp io/dataset.cpp io/file_lock.cpp io/atomic_write.cpp
   PUBLIC qdgrasp_pipeline
   PRIVATE ${QDGRASP_HDF5_CPP_LIBRARY} PkgConfig::QDGRASP_HDF5 yaml-cpp assimp::assimp)
 

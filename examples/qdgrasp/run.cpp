@@ -14,6 +14,7 @@
 
 #include "qdgrasp/eval/engines.hpp"
 #include "qdgrasp/io/acronym.hpp"
+#include "qdgrasp/io/atomic_write.hpp"
 #include "qdgrasp/io/checkpoint.hpp"
 #include "qdgrasp/io/coverage.hpp"
 #include "qdgrasp/io/evaluation_table.hpp"
@@ -94,21 +95,6 @@ void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
   QDGRASP_THROW_UNLESS(out.good(), file.string(), ": write failed");
 }
 
-/// Writes `text` to `file` through a temporary file renamed into place: a reader (or a resumed
-/// dataset job checking what is complete) never sees half a file.
-void write_atomically(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  QDGRASP_THROW_UNLESS(!ec, file.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
-}
-
 }  // namespace
 
 std::uint64_t run_key(const io::RunConfig& rc) {
@@ -138,7 +124,7 @@ int run(const io::RunConfig& rc, const std::string& out, const RunOptions& optio
   const std::string effective = io::run_config_yaml(rc);
   // summary.json is written last: its presence says the run is complete.
   fs::remove(dir / "summary.json");
-  if (!options.resume) write_atomically(dir / "config.yaml", effective);
+  if (!options.resume) io::write_file_atomically(dir / "config.yaml", effective);
   // The checkpoint (io/checkpoint.hpp): every generation's results, appended as it completes; a
   // resumed run replays them (GraspSearch::replay) and rewrites every other file of the folder.
   const std::uint64_t key = run_key(rc);
@@ -354,7 +340,7 @@ int run(const io::RunConfig& rc, const std::string& out, const RunOptions& optio
       {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", "checkpoint.bin", mesh_name, "coverage.png",
                  "coverage.svg", "heatmap.png", "nu_hist.png", "scene.glb"}}};
   if (evaluations) summary["files"].push_back("evaluations.csv");
-  write_atomically(dir / "summary.json", summary.dump(2) + "\n");
+  io::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
   if (options.progress) std::printf("%zu successful grasps (%zu robust) from %zu valid evaluations (budget %zu; the run "
               "stops after the first generation that passes it) in %.1f s; dataset in %s\n",
               last.successes, last.robust, last.evaluations, config.budget, last.wall_seconds,

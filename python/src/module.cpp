@@ -124,6 +124,30 @@ py::dict outcome_arrays(const std::vector<eval::EvaluationResult>& results, cons
   return out;
 }
 
+/// The method's prior on (N, k) genomes: one request (a grasp, or why there is none) per row,
+/// ids in row order, S_c drawn from `seed` as a run's seed draws it.
+std::vector<eval::EvaluationRequest> map_rows(const std::string& method, const Poses& genomes, const Hand& hand,
+                                              const Object& object, std::uint64_t seed) {
+  const auto prior = pipeline::make_prior(pipeline::parse_method(method).prior, *hand);
+  const std::size_t n = rows_of(genomes, py::ssize_t(prior->genome_size(*hand)), "genomes");
+  const prior::PriorScene scene(object, seed);
+  std::vector<eval::EvaluationRequest> requests(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Map<const Eigen::VectorXd> g(genomes.data(py::ssize_t(i), 0), genomes.shape(1));
+    requests[i] = {prior->map(g, scene, *hand), std::uint64_t(i)};
+  }
+  return requests;
+}
+
+/// The grasps of mapped requests (a default grasp where the prior gave none).
+std::vector<prior::Grasp> grasps_of(const std::vector<eval::EvaluationRequest>& requests) {
+  std::vector<prior::Grasp> grasps(requests.size());
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    if (const auto* g = std::get_if<prior::Grasp>(&requests[i].grasp)) grasps[i] = *g;
+  }
+  return grasps;
+}
+
 struct PyEvaluator {
   Hand hand;
   Object object;
@@ -147,18 +171,8 @@ struct PyEvaluator {
   }
 
   py::dict evaluate_genomes(const std::string& method, const Poses& genomes, unsigned threads) const {
-    const auto m = pipeline::parse_method(method);
-    const auto prior = pipeline::make_prior(m.prior, *hand);
-    const std::size_t n = rows_of(genomes, py::ssize_t(prior->genome_size(*hand)), "genomes");
-    const prior::PriorScene scene(object, seed);
-    std::vector<eval::EvaluationRequest> requests(n);
-    std::vector<prior::Grasp> grasps(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Map<const Eigen::VectorXd> g(genomes.data(py::ssize_t(i), 0), genomes.shape(1));
-      requests[i] = {prior->map(g, scene, *hand), std::uint64_t(i)};
-      if (const auto* grasp = std::get_if<prior::Grasp>(&requests[i].grasp)) grasps[i] = *grasp;
-    }
-    return run(requests, grasps, threads);
+    const auto requests = map_rows(method, genomes, hand, object, seed);
+    return run(requests, grasps_of(requests), threads);
   }
 
   py::dict run(const std::vector<eval::EvaluationRequest>& requests, const std::vector<prior::Grasp>& grasps,
@@ -243,22 +257,19 @@ PYBIND11_MODULE(_qdgrasp, m) {
            std::uint64_t seed) {
           const Hand& hand = hand_ref.ptr;
           const Object& object = object_ref.ptr;
-          const auto meth = pipeline::parse_method(method);
-          const auto prior = pipeline::make_prior(meth.prior, *hand);
-          const std::size_t n = rows_of(genomes, py::ssize_t(prior->genome_size(*hand)), "genomes");
-          const prior::PriorScene scene(object, seed);
-          py::array_t<double> poses({py::ssize_t(n), py::ssize_t(7)});
-          py::array_t<std::int32_t> synergy{py::ssize_t(n)};
-          py::array_t<bool> valid{py::ssize_t(n)};
-          std::vector<std::string> why(n);
-          for (std::size_t i = 0; i < n; ++i) {
-            const Eigen::Map<const Eigen::VectorXd> g(genomes.data(py::ssize_t(i), 0), genomes.shape(1));
-            const auto mapped = prior->map(g, scene, *hand);
+          const auto requests = map_rows(method, genomes, hand, object, seed);
+          const auto n = py::ssize_t(requests.size());
+          py::array_t<double> poses({n, py::ssize_t(7)});
+          py::array_t<std::int32_t> synergy{n};
+          py::array_t<bool> valid{n};
+          std::vector<std::string> why(requests.size());
+          for (py::ssize_t i = 0; i < n; ++i) {
+            const auto& mapped = requests[std::size_t(i)].grasp;
             const auto* grasp = std::get_if<prior::Grasp>(&mapped);
-            valid.mutable_at(py::ssize_t(i)) = grasp != nullptr;
-            synergy.mutable_at(py::ssize_t(i)) = grasp ? grasp->synergy : -1;
-            put_pose(poses.mutable_data(py::ssize_t(i), 0), grasp ? grasp->base_pose : geometry::Isometry3::Identity());
-            if (!grasp) why[i] = std::get<prior::Invalid>(mapped).reason;
+            valid.mutable_at(i) = grasp != nullptr;
+            synergy.mutable_at(i) = grasp ? grasp->synergy : -1;
+            put_pose(poses.mutable_data(i, 0), grasp ? grasp->base_pose : geometry::Isometry3::Identity());
+            if (!grasp) why[std::size_t(i)] = std::get<prior::Invalid>(mapped).reason;
           }
           py::dict out;
           out["poses"] = poses;

@@ -1,22 +1,20 @@
 // A dataset job's plan, folder, shards, states and merged view (include/qdgrasp/io/dataset.hpp).
 #include "qdgrasp/io/dataset.hpp"
 
-#include <unistd.h>
-
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <functional>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "qdgrasp/common/text_file.hpp"
 #include "qdgrasp/geometry/builtin_objects.hpp"
 #include "qdgrasp/io/acronym.hpp"
+#include "qdgrasp/io/atomic_write.hpp"
 #include "qdgrasp/io/file_lock.hpp"
 
 namespace qdgrasp::io {
@@ -39,21 +37,6 @@ std::vector<std::string> files_under(const fs::path& dir, const std::function<bo
   }
   std::sort(out.begin(), out.end());
   return out;
-}
-
-/// Writes `text` to a temporary file beside `file` and renames it over `file`. `unique` names the
-/// temporary file per process, so two processes writing one file never mix their bytes.
-void write_renamed(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, file, ec);
-  QDGRASP_THROW_UNLESS(!ec, file.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
 }
 
 std::size_t csv_rows(const fs::path& file) {
@@ -304,22 +287,8 @@ DatasetPlan create_or_check_plan(const fs::path& dir, const DatasetPlan& plan) {
   fs::create_directories(dir / "runs");
   const fs::path file = dir / "dataset.yaml";
   const std::string text = dataset_yaml(plan);
-  if (!fs::exists(file)) {
-    // link() does not replace: of several processes creating the plan at once, one succeeds and
-    // the others read and compare what it wrote.
-    const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      out << text;
-      out.flush();
-      QDGRASP_THROW_UNLESS(out.good(), tmp.string(), ": write failed");
-    }
-    const int linked = ::link(tmp.c_str(), file.c_str());
-    const int error = errno;
-    fs::remove(tmp);
-    QDGRASP_THROW_UNLESS(linked == 0 || error == EEXIST, file.string(), ": cannot create: ", std::strerror(error));
-    if (linked == 0) return plan;
-  }
+  // Of several processes creating the plan at once, one writes it; the others compare.
+  if (!fs::exists(file) && write_file_atomically(file, text, /*replace=*/false)) return plan;
   DatasetPlan existing = load_dataset_plan(file);
   if (dataset_yaml(existing) == text) return existing;
   std::string why = "its shared configuration differs";
@@ -456,7 +425,7 @@ void write_index(const fs::path& dataset_dir, const DatasetPlan& plan, const std
         << ',' << s.wall_seconds << ',' << (s.status == JobStatus::Done ? "runs/" + j.name + "/grasps.h5" : "") << ",\""
         << message << "\"\n";
   }
-  write_renamed(dataset_dir / "index.csv", out.str());
+  write_file_atomically(dataset_dir / "index.csv", out.str());
 }
 
 std::vector<MergedFile> merge_dataset(const fs::path& dataset_dir, const DatasetPlan& plan,
@@ -496,9 +465,7 @@ std::vector<MergedFile> merge_dataset(const fs::path& dataset_dir, const Dataset
     const fs::path run_meshes = inputs.front().parent_path() / "meshes";
     for (const auto& entry : fs::directory_iterator(run_meshes)) {
       if (entry.path().extension() == ".obj") {
-        const fs::path tmp = (dataset_dir / mesh).string() + ".tmp." + std::to_string(::getpid());
-        fs::copy_file(entry.path(), tmp, fs::copy_options::overwrite_existing);
-        fs::rename(tmp, dataset_dir / mesh);
+        write_file_atomically(dataset_dir / mesh, read_text_file(entry.path()));
         break;
       }
     }
