@@ -13,7 +13,7 @@ if(NOT Python3_Development.Module_FOUND OR NOT pybind11_FOUND)
   return()
 endif()
 
-pybind11_add_module(qdgrasp_python MODULE src/module.cpp)
+pybind11_add_module(qdgrasp_python MODULE src/module.cpp src/scene.cpp src/trampolines.cpp src/search.cpp src/qd.cpp)
 set_target_properties(qdgrasp_python PROPERTIES OUTPUT_NAME _qdgrasp
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/qdgrasp)
 target_link_libraries(qdgrasp_python PRIVATE qdgrasp::qdgrasp qdgrasp_program_options)

@@ -33,6 +33,7 @@ target_include_directories(qdgrasp_geometry SYSTEM PRIVATE ${QDGRASP_BULLET_INCL
 
 # ---- qdgrasp::gripper: hand URDFs (urdfdom), description files (yaml-cpp), FK, presets ------
 find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)  # summary.json (io/run_folder)
 
 qdgrasp_add_component(gripper
   SOURCES gripper/hand_model.cpp gripper/hand_loader.cpp gripper/gripper_loader.cpp
@@ -109,7 +110,8 @@ find_library(QDGRASP_HDF5_CPP_LIBRARY NAMES hdf5_cpp hdf5_serial_cpp HINTS ${QDG
 qdgrasp_add_component(io
   SOURCES io/acronym_writer.cpp io/coverage.cpp io/run_config.cpp io/plots.cpp io/scene_writer.cpp io/export.cpp
           io/evaluation_table.cpp io/seed_scene.cpp io/checkpoint.cpp io/dataset.cpp io/file_lock.cpp io/atomic_write.cpp
+          io/run_folder.cpp
   PUBLIC qdgrasp_pipeline
-  PRIVATE ${QDGRASP_HDF5_CPP_LIBRARY} PkgConfig::QDGRASP_HDF5 yaml-cpp assimp::assimp)
+  PRIVATE ${QDGRASP_HDF5_CPP_LIBRARY} PkgConfig::QDGRASP_HDF5 yaml-cpp assimp::assimp nlohmann_json::nlohmann_json)
 
 set(QDGRASP_COMPONENT_TARGETS ${QDGRASP_COMPONENT_TARGETS} PARENT_SCOPE)

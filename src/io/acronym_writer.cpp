@@ -164,6 +164,59 @@ std::size_t acronym_grasp_count(const std::filesystem::path& file) {
   }
 }
 
+Hdf5Contents read_hdf5(const std::filesystem::path& file) {
+  QDGRASP_THROW_UNLESS(std::filesystem::is_regular_file(file), file.string(), ": no such file");
+  Hdf5Contents out;
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File h5(file.string(), H5F_ACC_RDONLY);
+    std::vector<std::string> paths;
+    list_datasets(h5, "", paths);
+    for (const auto& path : paths) {
+      const H5::DataSet ds = h5.openDataSet(path);
+      Hdf5Array a;
+      a.path = path;
+      const auto dims = dims_of(ds);
+      std::size_t n = 1;
+      for (const hsize_t d : dims) {
+        a.dims.push_back(std::size_t(d));
+        n *= std::size_t(d);
+      }
+      const H5T_class_t type = ds.getTypeClass();
+      if (type == H5T_STRING) {
+        a.kind = Hdf5Array::Kind::String;
+        if (dims.empty()) {
+          std::string value;
+          ds.read(value, ds.getStrType());
+          a.strings.push_back(value);
+        } else {
+          a.strings = read_strings(ds);
+        }
+      } else if (type == H5T_INTEGER) {
+        a.kind = Hdf5Array::Kind::Integer;
+        a.integers.resize(n);
+        if (n > 0) ds.read(a.integers.data(), H5::PredType::NATIVE_INT64);
+      } else if (type == H5T_FLOAT) {
+        a.floats.resize(n);
+        if (n > 0) ds.read(a.floats.data(), H5::PredType::NATIVE_DOUBLE);
+      } else {
+        continue;  // compound or opaque types: none in qdgrasp's files
+      }
+      out.arrays.push_back(std::move(a));
+    }
+    for (int i = 0; i < h5.getNumAttrs(); ++i) {
+      const H5::Attribute attr = h5.openAttribute(unsigned(i));
+      if (attr.getTypeClass() != H5T_STRING) continue;
+      std::string value;
+      attr.read(attr.getStrType(), value);
+      out.attributes.emplace_back(attr.getName(), value);
+    }
+  } catch (const H5::Exception& e) {
+    throw Error(file.string() + ": not a readable HDF5 file (" + e.getFuncName() + ": " + e.getDetailMsg() + ")");
+  }
+  return out;
+}
+
 void merge_acronym(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,
                    const std::vector<std::string>& names, const std::string& object_file) {
   QDGRASP_THROW_UNLESS(!inputs.empty() && inputs.size() == names.size(), out.string(), ": merge needs inputs, one name each");

@@ -108,7 +108,7 @@ struct GraspSearch::Impl {
   std::shared_ptr<const geometry::ObjectModel> object;
   std::shared_ptr<const eval::Evaluator> evaluator;
   SearchConfig config;
-  std::unique_ptr<prior::Prior> prior;
+  std::shared_ptr<const prior::Prior> prior;
   prior::PriorScene scene;
   BehaviourGrid grid;
   Eigen::Index dim = 0;
@@ -123,9 +123,9 @@ struct GraspSearch::Impl {
   Recall recall;
 
   Impl(std::shared_ptr<const gripper::Gripper> g, std::shared_ptr<const geometry::ObjectModel> o,
-       std::shared_ptr<const eval::Evaluator> e, SearchConfig c)
+       std::shared_ptr<const eval::Evaluator> e, SearchConfig c, std::shared_ptr<const prior::Prior> p)
       : gripper(std::move(g)), object(std::move(o)), evaluator(std::move(e)), config(std::move(c)),
-        prior(make_prior(config.method.prior, *gripper)), scene(object, config.seed, config.scene),
+        prior(p ? std::move(p) : std::shared_ptr<const prior::Prior>(make_prior(config.method.prior, *gripper))), scene(object, config.seed, config.scene),
         grid(behaviour_grid(*gripper, *object, config.cell_size)),
         dim(Eigen::Index(prior->genome_size(*gripper))),
         outcome(make_grasp_archive(Rng::stream(config.seed, "outcome-coin"))) {}
@@ -552,10 +552,16 @@ struct GraspSearch::Impl {
 
 GraspSearch::GraspSearch(std::shared_ptr<const gripper::Gripper> gripper,
                          std::shared_ptr<const geometry::ObjectModel> object,
-                         std::shared_ptr<const eval::Evaluator> evaluator, SearchConfig config) {
+                         std::shared_ptr<const eval::Evaluator> evaluator, SearchConfig config,
+                         std::shared_ptr<const prior::Prior> prior) {
   QDGRASP_THROW_UNLESS(gripper && object && evaluator, "GraspSearch: gripper, object and evaluator are required");
   config.validate();
-  impl_ = std::make_unique<Impl>(std::move(gripper), std::move(object), std::move(evaluator), std::move(config));
+  if (prior) {
+    QDGRASP_THROW_UNLESS(prior->serves(*gripper), "GraspSearch: the prior '", prior->name(), "' cannot serve the hand '",
+                         gripper->description.name, "'");
+  }
+  impl_ = std::make_unique<Impl>(std::move(gripper), std::move(object), std::move(evaluator), std::move(config),
+                                 std::move(prior));
   const SearchConfig& c = impl_->config;
   if (c.method.algorithm == Algorithm::Explore) c.explore.validate(prior_arm_count(*impl_->prior));
 }

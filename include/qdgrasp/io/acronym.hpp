@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "qdgrasp/pipeline/grasp_search.hpp"
@@ -82,6 +83,24 @@ class RewriteSchedule {
 /// Written to `out`.tmp and renamed. Throws qdgrasp::Error naming the file that does not fit.
 void merge_acronym(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,
                    const std::vector<std::string>& names, const std::string& object_file);
+
+/// One dataset of an HDF5 file read whole: numbers as doubles or integers (by the stored type),
+/// strings (scalar or 1-D) as text.
+struct Hdf5Array {
+  std::string path;           // "grasps/transforms", from the root without the leading '/'
+  std::vector<std::size_t> dims;  // empty for a scalar
+  enum class Kind { Float, Integer, String } kind = Kind::Float;
+  std::vector<double> floats;
+  std::vector<std::int64_t> integers;
+  std::vector<std::string> strings;
+};
+struct Hdf5Contents {
+  std::vector<Hdf5Array> arrays;  // every dataset, depth first in the file's order
+  std::vector<std::pair<std::string, std::string>> attributes;  // the root's string attributes
+};
+/// Every dataset and root attribute of an HDF5 file (an ACRONYM file of a run or a merged
+/// dataset view: what qdgrasp.read_grasps gives Python). Throws qdgrasp::Error naming the file.
+[[nodiscard]] Hdf5Contents read_hdf5(const std::filesystem::path& file);
 
 /// Writes every record (positives and negatives). Throws qdgrasp::Error naming the file.
 void write_acronym(const std::filesystem::path& file, std::span<const pipeline::GraspRecord> records,

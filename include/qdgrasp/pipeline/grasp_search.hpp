@@ -196,8 +196,11 @@ using PositionCell = std::array<std::int64_t, 3>;
 
 class GraspSearch {
  public:
+  /// `prior`: a prior of the caller's (a custom one, e.g. written in Python) in place of the
+  /// method's (config.method.prior); the method's algorithm drives it.
   GraspSearch(std::shared_ptr<const gripper::Gripper> gripper, std::shared_ptr<const geometry::ObjectModel> object,
-              std::shared_ptr<const eval::Evaluator> evaluator, SearchConfig config);
+              std::shared_ptr<const eval::Evaluator> evaluator, SearchConfig config,
+              std::shared_ptr<const prior::Prior> prior = nullptr);
   ~GraspSearch();
   GraspSearch(const GraspSearch&) = delete;
   GraspSearch& operator=(const GraspSearch&) = delete;

@@ -1,0 +1,382 @@
+// A run and its folder (io/run_folder.hpp): what `qdgrasp run` and qdgrasp.run share.
+#include "qdgrasp/io/run_folder.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "qdgrasp/eval/engines.hpp"
+#include "qdgrasp/io/acronym.hpp"
+#include "qdgrasp/io/atomic_write.hpp"
+#include "qdgrasp/io/checkpoint.hpp"
+#include "qdgrasp/io/evaluation_table.hpp"
+#include "qdgrasp/io/file_lock.hpp"
+#include "qdgrasp/io/plots.hpp"
+#include "qdgrasp/io/scene.hpp"
+
+namespace qdgrasp::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The pose of a record in the object's mesh-file frame (formats.md), quaternion x, y, z, w.
+void write_pose(std::ostream& out, const geometry::ObjectModel& object, const geometry::Isometry3& com_pose) {
+  const geometry::Isometry3 mesh = object.convert(com_pose, geometry::Frame::Com, geometry::Frame::Mesh);
+  const Eigen::Quaterniond q(mesh.rotation());
+  out << mesh.translation().x() << ',' << mesh.translation().y() << ',' << mesh.translation().z() << ',' << q.x()
+      << ',' << q.y() << ',' << q.z() << ',' << q.w();
+}
+
+/// grasps.csv's header; `cross` names the engines that cross-checked the successes (--engine
+/// both): a <engine>_status and <engine>_fitness column each, last.
+void write_csv_header(std::ostream& out, const gripper::Gripper& hand, Eigen::Index genes,
+                      const std::vector<std::string>& cross) {
+  out << "id,generation,status,success,touched,fitness,dr_score,dr_trials,com_x,com_y,com_z,x,y,z,qx,qy,qz,qw,synergy,nu";
+  for (const auto& j : hand.hand.joints) {
+    if (j.movable()) out << ",q_" << j.name;
+  }
+  for (Eigen::Index g = 0; g < genes; ++g) out << ",gene_" << g;
+  for (const auto& e : cross) out << ',' << e << "_status," << e << "_fitness";
+  out << '\n';
+}
+
+void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geometry::ObjectModel& object,
+                   const std::vector<std::string>& cross) {
+  const auto& e = r.result;
+  out << r.id << ',' << r.generation << ',' << eval::to_string(e.status) << ',' << int(e.success) << ','
+      << int(e.touched) << ',' << e.fitness << ',' << e.dr_score << ',' << e.dr_trials << ',' << e.descriptor.x()
+      << ',' << e.descriptor.y() << ',' << e.descriptor.z() << ',';
+  write_pose(out, object, e.base_pose);
+  // nu: the prior's approach angle to the surface normal (empty for priors without one).
+  out << ',' << e.synergy << ',';
+  if (std::isfinite(r.grasp.nu)) out << r.grasp.nu;
+  for (Eigen::Index i = 0; i < e.joints_after.size(); ++i) out << ',' << e.joints_after[i];
+  for (Eigen::Index g = 0; g < r.genome.size(); ++g) out << ',' << r.genome[g];
+  // Empty where the engine was not asked (the primary found no success).
+  for (const auto& name : cross) {
+    const auto it = std::find_if(e.cross_checks.begin(), e.cross_checks.end(),
+                                 [&](const eval::EngineVerdict& v) { return v.engine == name; });
+    if (it == e.cross_checks.end()) {
+      out << ",,";
+    } else {
+      out << ',' << eval::to_string(it->status) << ',' << it->fitness;
+    }
+  }
+  out << '\n';
+}
+
+/// The object's visual mesh in its mesh-file frame as OBJ: the mesh /object/file points to.
+void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
+  std::ofstream out(file);
+  out.precision(9);
+  const geometry::Vector3 offset = object.com_in_mesh;
+  for (Eigen::Index i = 0; i < object.visual.vertices.cols(); ++i) {
+    const geometry::Vector3 v = object.visual.vertices.col(i) + offset;
+    out << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  }
+  for (Eigen::Index t = 0; t < object.visual.triangles.cols(); ++t) {
+    out << "f " << object.visual.triangles(0, t) + 1 << ' ' << object.visual.triangles(1, t) + 1 << ' '
+        << object.visual.triangles(2, t) + 1 << '\n';
+  }
+  QDGRASP_THROW_UNLESS(out.good(), file.string(), ": write failed");
+}
+
+/// The stats.csv row of a generation. `previous`: the generation before (what this one bought:
+/// successful 1 cm cells not found before, per valid evaluation and per CPU-second).
+void write_stats_row(std::ostream& stats, const pipeline::IterationStats& s, const pipeline::IterationStats& previous,
+                     const std::optional<Coverage>& cvg, double io_seconds) {
+  stats << s.generation << ',' << s.evaluations << ',' << s.evaluations_all << ',' << s.wall_seconds << ','
+        << s.archive_size << ',' << s.dataset_size << ',' << s.successes << ',' << s.robust << ',' << s.success_cells
+        << ',' << s.qd_score << ',' << s.outcome_cells << ',';
+  if (cvg) {
+    stats << cvg->cvg() << ',' << cvg->robust_cvg();
+  } else {
+    stats << ',';
+  }
+  const std::size_t new_cells = s.success_cells - previous.success_cells;
+  const std::size_t new_evaluations = s.evaluations - previous.evaluations;
+  const double new_cpu = s.cpu_seconds - previous.cpu_seconds;
+  stats << ',' << s.evaluation_seconds << ',' << s.bookkeeping_seconds << ',' << io_seconds << ','
+        << s.evaluations_reused << ',' << s.cpu_seconds << ',' << s.robust_cells << ',' << new_cells << ','
+        << s.robust_cells - previous.robust_cells << ','
+        << (new_evaluations > 0 ? double(new_cells) / double(new_evaluations) : 0.0) << ','
+        << (new_cpu > 0 ? double(new_cells) / new_cpu : 0.0) << ',' << s.success_poses << ',' << s.candidates_redrawn
+        << ',';
+  // The explore methods' portfolio (empty for the paper's methods): arm:share;arm:share...
+  for (std::size_t a = 0; a < s.arm_shares.size(); ++a) {
+    stats << (a ? ";" : "") << s.arm_shares[a].first << ':' << s.arm_shares[a].second;
+  }
+  stats << '\n';
+}
+
+constexpr const char* kStatsHeader =
+    "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
+    "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
+    "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
+    "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,success_poses,candidates_redrawn,arm_shares\n";
+
+nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& config, const RunResult& r,
+                            double io_seconds, double checkpoint_seconds, bool resumed, const std::string& mesh_name,
+                            bool evaluations_file, const std::string& prior_name, const std::string& evaluator_name) {
+  const pipeline::IterationStats& last = r.last;
+  nlohmann::json arm_shares = nlohmann::json::object();  // the explore methods' last portfolio
+  for (const auto& [arm, share] : last.arm_shares) arm_shares[arm] = share;
+  nlohmann::json summary = {
+      {"method", config.method.name},
+      {"prior", prior_name},
+      {"evaluator", evaluator_name},
+      {"hand", rc.hand},
+      {"object", rc.object},
+      {"physics", rc.physics.physics},
+      {"engine", rc.engine},
+      {"seed", config.seed},
+      {"budget", config.budget},
+      {"budget_means", "valid evaluations; the run stops after the first generation that passes the budget "
+                       "(evaluations > budget), as the seed's loop does, so 'evaluations' exceeds it by up to a batch"},
+      {"interrupted", r.interrupted},
+      {"generations", last.generation},
+      {"evaluations", last.evaluations},
+      {"evaluations_all", last.evaluations_all},
+      {"evaluations_reused", last.evaluations_reused},
+      {"wall_seconds", last.wall_seconds},
+      {"dataset_size", last.dataset_size},
+      {"successes", last.successes},
+      {"robust", last.robust},
+      {"success_cells", last.success_cells},
+      {"robust_cells", last.robust_cells},
+      {"success_poses", last.success_poses},
+      {"approach_directions_per_success_cell",
+       last.success_cells > 0 ? double(last.success_poses) / double(last.success_cells) : 0.0},
+      {"cpu_seconds", last.cpu_seconds},
+      {"success_cells_per_evaluation", last.evaluations > 0 ? double(last.success_cells) / double(last.evaluations) : 0.0},
+      {"success_cells_per_cpu_second", last.cpu_seconds > 0 ? double(last.success_cells) / last.cpu_seconds : 0.0},
+      {"robust_cells_per_cpu_second", last.cpu_seconds > 0 ? double(last.robust_cells) / last.cpu_seconds : 0.0},
+      {"outcome_cells", last.outcome_cells},
+      {"qd_score", last.qd_score},
+      {"candidates_redrawn", last.candidates_redrawn},
+      {"arm_shares", arm_shares},
+      {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds},
+                   {"checkpoint", checkpoint_seconds}}},
+      {"coverage", r.coverage ? nlohmann::json(r.coverage->cvg()) : nlohmann::json(nullptr)},
+      {"robust_coverage", r.coverage ? nlohmann::json(r.coverage->robust_cvg()) : nlohmann::json(nullptr)},
+      {"grid", {{"lower", {r.grid.lower.x(), r.grid.lower.y(), r.grid.lower.z()}},
+                {"upper", {r.grid.upper.x(), r.grid.upper.y(), r.grid.upper.z()}},
+                {"bins", r.grid.bins}}},
+      {"resumed", resumed},
+      {"files", {"grasps.h5", "grasps.csv", "stats.csv", "summary.json", "config.yaml", "checkpoint.bin", mesh_name,
+                 "coverage.png", "coverage.svg", "heatmap.png", "nu_hist.png", "scene.glb"}}};
+  if (evaluations_file) summary["files"].push_back("evaluations.csv");
+  return summary;
+}
+
+}  // namespace
+
+std::uint64_t run_key(const RunConfig& rc) {
+  RunConfig keyed = rc;
+  keyed.search.threads = 0;  // results do not depend on it
+  return run_key(std::string_view(run_config_yaml(keyed)));
+}
+
+RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOptions& options,
+                     const RunPlugins& plugins) {
+  rc.validate();
+  QDGRASP_THROW_UNLESS(!options.resume || !dir.empty(), "run_search: resume needs the run folder");
+  RunResult result;
+  result.dir = dir;
+  result.hand = plugins.hand ? plugins.hand
+                             : std::make_shared<const gripper::Gripper>(pipeline::resolve_gripper(rc.hand, rc.assets));
+  result.object = plugins.object ? plugins.object
+                                 : std::make_shared<const geometry::ObjectModel>(
+                                       pipeline::resolve_object(rc.object, rc.assets, rc.object_options()));
+  const gripper::Gripper& hand = *result.hand;
+  const geometry::ObjectModel& object = *result.object;
+  pipeline::SearchConfig config = rc.search;
+  config.scene = rc.scene_options();
+  const geometry::Frame reference_frame = parse_frame(rc.reference_frame, "reference_frame");
+  if (config.threads == 0) config.threads = std::max(1u, std::thread::hardware_concurrency());
+  eval::BulletOptions physics = rc.physics;
+  physics.seed = config.seed;
+  const std::shared_ptr<const eval::Evaluator> evaluator =
+      plugins.evaluator ? plugins.evaluator : eval::make_evaluator(rc.engine, result.hand, result.object, physics, rc.mujoco);
+  pipeline::GraspSearch search(result.hand, result.object, evaluator, config, plugins.prior);
+  result.grid = search.grid();
+  const bool files = !dir.empty();
+  if (files) fs::create_directories(dir);
+  // One process writes a run folder at a time: a second run or a --resume while the first still
+  // runs would interleave their checkpoints and files. Nothing is touched before this.
+  std::optional<FileLock> lock;
+  if (files) {
+    lock.emplace(dir / "run.lock");
+    QDGRASP_THROW_UNLESS(lock->held(), dir.string(), ": another qdgrasp process is writing this run folder; wait for ",
+                         "it to end or stop it (Ctrl-C), then run or --resume again");
+  }
+  const std::string effective = run_config_yaml(rc);
+  if (files) {
+    // summary.json is written last: its presence says the run is complete.
+    fs::remove(dir / "summary.json");
+    if (!options.resume) write_file_atomically(dir / "config.yaml", effective);
+  }
+  // The checkpoint (io/checkpoint.hpp): every generation's results, appended as it completes; a
+  // resumed run replays them (GraspSearch::replay) and rewrites every other file of the folder.
+  const std::uint64_t key = run_key(rc);
+  const fs::path checkpoint_file = dir / "checkpoint.bin";
+  std::optional<CheckpointReader> replay;
+  if (options.resume) {
+    QDGRASP_THROW_UNLESS(fs::exists(checkpoint_file), checkpoint_file.string(),
+                         ": no checkpoint to resume from (the run never completed a generation); start it again");
+    replay.emplace(checkpoint_file, key);
+    search.replay([&replay](const pipeline::GraspRecord& asked) { return replay->recall(asked); });
+  }
+  std::optional<CheckpointWriter> checkpoint;
+  if (files) checkpoint.emplace(checkpoint_file, key, replay ? replay->valid_bytes() : 0);
+  // The mesh the HDF5 file's /object/file names, relative to the run folder (the mesh root).
+  const std::string mesh_name = "meshes/" + (object.name.empty() ? std::string("object") : object.name) + ".obj";
+  if (files) {
+    fs::create_directories(dir / "meshes");
+    write_obj(dir / mesh_name, object);
+  }
+  AcronymInfo h5info;
+  h5info.object_file = mesh_name;
+  h5info.object_friction = physics.lateral_friction;
+  h5info.gripper_type = hand.description.name;
+  h5info.seed = config.seed;
+  h5info.config_text = effective;
+  h5info.engine = plugins.evaluator ? evaluator->name() : eval::primary_engine(rc.engine);
+  h5info.cross_engines = plugins.evaluator ? std::vector<std::string>{} : eval::cross_check_engines(rc.engine);
+  // The whole dataset stays in memory while there are files to rewrite (grasps.h5, the plots).
+  std::vector<pipeline::GraspRecord>& dataset = result.dataset;
+  const bool keep = files || options.keep_dataset;
+  // Coverage against a reference set (protocol 11), when one is given.
+  std::optional<ReferenceSet> reference;
+  if (!rc.reference.empty()) reference = read_reference(rc.reference);
+  ReferenceSet found;
+  std::vector<CurvePoint> curve;
+  // Rows are appended and flushed after every generation: an interrupted run keeps every grasp of
+  // the completed generations in files that parse.
+  std::ofstream grasps, stats;
+  const std::vector<std::string> cross = h5info.cross_engines;
+  if (files) {
+    grasps.open(dir / "grasps.csv");
+    stats.open(dir / "stats.csv");
+    grasps.precision(9);
+    write_csv_header(grasps, hand, Eigen::Index(search.prior().genome_size(hand)), cross);
+    stats << kStatsHeader;
+  }
+  pipeline::IterationStats previous;
+  // Every evaluation of the run (record_evaluations), appended batch by batch as the search makes them.
+  std::optional<EvaluationTableWriter> evaluations;
+  if (files && rc.record_evaluations) {
+    evaluations.emplace(dir / "evaluations.csv", hand, object, geometry::Frame::Com, physics.shakes,
+                        Eigen::Index(search.prior().genome_size(hand)));
+  }
+  const auto on_evaluations = [&](std::span<const pipeline::GraspRecord> batch) {
+    if (checkpoint) checkpoint->record(batch);
+    if (!evaluations) return;
+    for (const auto& r : batch) {
+      prior::PriorResult grasp = prior::Invalid{r.result.message};
+      if (r.result.status != eval::Status::InvalidPose) grasp = r.grasp;
+      evaluations->append({std::to_string(r.id), r.genome, grasp}, r.result);
+    }
+    evaluations->flush();
+  };
+  double io_seconds = 0.0;
+  RewriteSchedule h5_schedule;
+  const auto stopped = [&] { return options.stop && options.stop->load(); };
+  bool asked_to_stop = false;
+  // Times reported = measured here + offset: a generation replayed from the checkpoint reports
+  // the times it took in the run that made it, and the later ones continue from there.
+  GenerationTimes offset;
+  const auto reported = [&](pipeline::IterationStats s) {
+    s.wall_seconds += offset.wall;
+    s.evaluation_seconds += offset.evaluation;
+    s.bookkeeping_seconds += offset.bookkeeping;
+    s.cpu_seconds += offset.cpu;
+    return s;
+  };
+  const auto replay_start = std::chrono::steady_clock::now();
+  const auto observer = [&](const pipeline::IterationStats& measured, std::span<const pipeline::GraspRecord> records) {
+    const bool replayed = replay && measured.generation < replay->generations();
+    if (replayed) {
+      const GenerationTimes& t = replay->times(measured.generation);
+      offset = {t.wall - measured.wall_seconds, t.evaluation - measured.evaluation_seconds,
+                t.bookkeeping - measured.bookkeeping_seconds, t.cpu - measured.cpu_seconds, t.io - io_seconds};
+    }
+    const pipeline::IterationStats s = reported(measured);
+    const auto io0 = std::chrono::steady_clock::now();
+    if (files) {
+      for (const auto& r : records) write_csv_row(grasps, r, object, cross);
+      grasps.flush();
+    }
+    // The HDF5 file is rewritten whole and renamed into place, on RewriteSchedule's terms (every
+    // generation while small, then when it has grown by a quarter, and at the end), so its cost
+    // stays proportional to the new grasps and a killed run leaves a complete file of an earlier
+    // generation; grasps.csv above holds every completed generation.
+    if (keep) dataset.insert(dataset.end(), records.begin(), records.end());
+    if (files && h5_schedule.due(dataset.size())) {
+      write_acronym(dir / "grasps.h5", dataset, hand, object, h5info);
+      h5_schedule.written(dataset.size());
+    }
+    io_seconds += eval::seconds_since(io0);
+    const double io_reported = io_seconds + offset.io;
+    for (const auto& r : records) {
+      if (!r.result.success) continue;
+      const auto p = object.convert_point(r.result.base_pose.translation(), geometry::Frame::Com, reference_frame);
+      found.add(position_key(p.x(), p.y(), p.z()), r.result.fitness);
+    }
+    curve.push_back({s.evaluations, s.successes, s.success_cells, std::nullopt});
+    if (reference) {
+      result.coverage = coverage(found, *reference, int(physics.shakes.size()));
+      curve.back().coverage = result.coverage->cvg();
+    }
+    if (files) {
+      write_stats_row(stats, s, previous, result.coverage, io_reported);
+      stats.flush();
+      QDGRASP_THROW_UNLESS(grasps.good() && stats.good(), (dir / "grasps.csv").string(), " or ",
+                           (dir / "stats.csv").string(), ": write failed (disk full?)");
+    }
+    previous = s;
+    // The generation is complete once its files are written: only then does the checkpoint hold it.
+    if (replayed) {
+      checkpoint->discard();
+      if (measured.generation + 1 == replay->generations() && options.log) {
+        options.log("resumed " + dir.string() + ": " + std::to_string(replay->generations()) + " generations (" +
+                    std::to_string(s.evaluations) + " valid evaluations) replayed from the checkpoint in " +
+                    std::to_string(eval::seconds_since(replay_start)) + " s");
+      }
+    } else if (checkpoint) {
+      checkpoint->commit(s.generation, {s.wall_seconds, s.evaluation_seconds, s.bookkeeping_seconds, s.cpu_seconds, io_reported});
+    }
+    if (options.on_generation && !options.on_generation({s, records, result.coverage, replayed})) asked_to_stop = true;
+    return !asked_to_stop && !stopped();
+  };
+  result.last = reported(search.run(observer, on_evaluations));
+  result.interrupted = asked_to_stop || stopped();
+  io_seconds += offset.io;
+  if (!files) return result;
+  if (h5_schedule.last_written() != dataset.size() || dataset.empty()) {
+    const auto io0 = std::chrono::steady_clock::now();
+    write_acronym(dir / "grasps.h5", dataset, hand, object, h5info);
+    io_seconds += eval::seconds_since(io0);
+  }
+  const std::string title = config.method.name + ", " + hand.description.name + " / " + object.name;
+  if (const std::string why = write_plots(dir, curve, dataset, object, title); !why.empty() && options.log) {
+    options.log(why);
+  }
+  write_scene(dir / "scene.glb", dataset, hand, object);
+  const nlohmann::json summary =
+      summary_json(rc, config, result, io_seconds, checkpoint->seconds(), options.resume, mesh_name,
+                   evaluations.has_value(), search.prior().name(), evaluator->name());
+  write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
+  if (!options.keep_dataset) {
+    dataset.clear();
+    dataset.shrink_to_fit();
+  }
+  return result;
+}
+
+}  // namespace qdgrasp::io
