@@ -21,6 +21,10 @@ target_link_libraries(qdgrasp_python PRIVATE qdgrasp::qdgrasp qdgrasp_program_op
 configure_file(qdgrasp/__init__.py ${PROJECT_BINARY_DIR}/python/qdgrasp/__init__.py COPYONLY)
 set(QDGRASP_PYTHON_DIR "${PROJECT_BINARY_DIR}/python" CACHE INTERNAL "build-tree PYTHONPATH of the module")
 set(QDGRASP_PYTHON_EXECUTABLE "${Python3_EXECUTABLE}" CACHE INTERNAL "the Python the module was built for")
-set(_site "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages/qdgrasp")
+# The prefix's site-packages layout (lib/python3.X/site-packages, not the multiarch libdir), or
+# QDGRASP_PYTHON_INSTALL_DIR relative to the prefix (e.g. lib/python3/dist-packages for Debian's /usr).
+set(QDGRASP_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages" CACHE STRING
+  "where cmake --install puts the qdgrasp Python package, relative to the prefix")
+set(_site "${QDGRASP_PYTHON_INSTALL_DIR}/qdgrasp")
 install(TARGETS qdgrasp_python LIBRARY DESTINATION ${_site})
 install(FILES qdgrasp/__init__.py DESTINATION ${_site})

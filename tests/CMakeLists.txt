@@ -116,7 +116,22 @@ if(TARGET qdgrasp_python)
     add_test(NAME python_bindings
       COMMAND ${QDGRASP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(python_bindings PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${QDGRASP_PYTHON_DIR};QDGRASP_PROGRAM=$<$<TARGET_EXISTS:qdgrasp>:$<TARGET_FILE:qdgrasp>>")
+      ENVIRONMENT "PYTHONPATH=${QDGRASP_PYTHON_DIR};QDGRASP_PYTHON=${QDGRASP_PYTHON_EXECUTABLE};QDGRASP_PROGRAM=$<$<TARGET_EXISTS:qdgrasp>:$<TARGET_FILE:qdgrasp>>;QDGRASP_LP_EXAMPLE=$<$<TARGET_EXISTS:qdgrasp_example_lp_sphere>:$<TARGET_FILE:qdgrasp_example_lp_sphere>>")
+    # The Python examples a user copies, run small (examples/python/).
+    set(_examples ${PROJECT_SOURCE_DIR}/examples/python)
+    foreach(example IN ITEMS "custom_prior.py;200" "custom_evaluator.py;100"
+                             "search_and_read.py;${CMAKE_CURRENT_BINARY_DIR}/python_example_run;100")
+      list(GET example 0 script)
+      list(REMOVE_AT example 0)
+      string(REPLACE ".py" "" name ${script})
+      add_test(NAME example_python_${name} COMMAND ${QDGRASP_PYTHON_EXECUTABLE} ${_examples}/${script} ${example})
+      set_tests_properties(example_python_${name} PROPERTIES ENVIRONMENT "PYTHONPATH=${QDGRASP_PYTHON_DIR}")
+    endforeach()
+    # `cmake --install` puts the module in <prefix>/lib/python3.X/site-packages: install this build
+    # into a scratch prefix and import it from there, with nothing of the build tree on the path.
+    add_test(NAME python_install
+      COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_install
+              -DPYTHON=${QDGRASP_PYTHON_EXECUTABLE} -P ${CMAKE_CURRENT_SOURCE_DIR}/python/install_check.cmake)
   else()
     message(STATUS "qdgrasp: the Python module's tests need python3-pytest and python3-numpy")
   endif()

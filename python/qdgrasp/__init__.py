@@ -35,6 +35,7 @@ from ._qdgrasp import (  # noqa: F401
     PriorScene,
     STATUS_NAMES,
     __version__,
+    contact_pose,
     coverage,
     load_hand,
     load_object,
@@ -47,7 +48,7 @@ from ._qdgrasp import (  # noqa: F401
 
 __all__ = [
     "CustomEvaluator", "Evaluator", "Grasp", "Hand", "Object", "Prior", "PriorScene", "STATUS_NAMES",
-    "coverage", "load_hand", "load_object", "make_prior", "map_genomes", "methods", "qd", "read_dataset",
+    "contact_pose", "coverage", "load_hand", "load_object", "make_prior", "map_genomes", "methods", "qd", "read_dataset",
     "read_grasps", "read_run", "run",
 ]
 

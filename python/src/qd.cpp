@@ -167,11 +167,11 @@ void bind_qd(py::module_& root) {
            "(insertion order)")
       .def("clear", &Archive::clear)
       .def_property_readonly("size", &Archive::size, "elites")
-      .def_property_readonly("cells", &Archive::cells)
-      .def_property_readonly("solution_dim", &Archive::solution_dim)
-      .def_property_readonly("descriptor_dim", &Archive::descriptor_dim)
+      .def_property_readonly("cells", &Archive::cells, "cells of the grid (the product of dims)")
+      .def_property_readonly("solution_dim", &Archive::solution_dim, "genes per solution")
+      .def_property_readonly("descriptor_dim", &Archive::descriptor_dim, "descriptor axes")
       .def_property_readonly("coverage", &Archive::coverage, "filled cells / cells")
-      .def_property_readonly("qd_score", &Archive::qd_score)
+      .def_property_readonly("qd_score", &Archive::qd_score, "sum over elites of objective - qd_score_offset")
       .def_property_readonly("normalized_qd_score", &Archive::normalized_qd_score, "QD score / cells")
       .def_property_readonly("best", [](const Archive& a) -> py::object {
         if (!a.best()) return py::none();
@@ -196,7 +196,8 @@ void bind_qd(py::module_& root) {
            },
            py::arg("objectives"), py::arg("descriptors"),
            "tell(objectives (N,), descriptors (N, m)) -> (status, value): the evaluation of the last ask()")
-      .def_property_readonly("archive", &AnyScheduler::archive, py::return_value_policy::reference_internal)
+      .def_property_readonly("archive", &AnyScheduler::archive, py::return_value_policy::reference_internal,
+                             "the archive the emitters draw from (the scheduler's own copy)")
       .def_property_readonly("result_archive", &AnyScheduler::result_archive, py::return_value_policy::reference_internal,
                              "the passive archive of every evaluated solution, or None")
       .def_property_readonly("batch_size", &AnyScheduler::batch_size, "solutions per ask()")
@@ -276,7 +277,7 @@ void bind_qd(py::module_& root) {
                  dim, function == "sphere" ? qd::domains::LpFunction::Sphere : qd::domains::LpFunction::Rastrigin);
            }),
            py::arg("dim"), py::arg("function") = "sphere")
-      .def_property_readonly("dim", &qd::domains::LinearProjection::dim)
+      .def_property_readonly("dim", &qd::domains::LinearProjection::dim, "solution variables")
       .def_property_readonly("measure_bound", &qd::domains::LinearProjection::measure_bound,
                              "the descriptors lie in [-measure_bound, measure_bound]^2")
       .def("evaluate", [](const qd::domains::LinearProjection& lp, const Array& solutions) {

@@ -157,6 +157,9 @@ struct EvaluatorHandle {
   ObjectRef object;
   std::shared_ptr<const eval::Evaluator> evaluator;
   std::uint64_t seed = 0;
+  /// A CustomEvaluator's Python object: the C++ side holds the evaluator, but its overrides live
+  /// in the Python object, which must outlive this handle.
+  py::object python_evaluator;
 
   py::dict evaluate(const Array& poses, const std::optional<py::array_t<int>>& synergies, const std::string& frame,
                     unsigned threads) const {
@@ -200,7 +203,8 @@ void bind_scene(py::module_& m) {
   m.attr("STATUS_NAMES") = status_names;
 
   py::class_<HandRef>(m, "Hand", "A hand: a URDF plus its description (docs/grippers.md). Made by load_hand().")
-      .def_property_readonly("name", [](const HandRef& g) { return g.ptr->description.name; })
+      .def_property_readonly("name", [](const HandRef& g) { return g.ptr->description.name; },
+                             "the description's name (e.g. panda_2f; a grasps.h5 file's /gripper/type)")
       .def_property_readonly("spec", [](const HandRef& g) { return g.spec; }, "what load_hand() was given")
       .def_property_readonly("dof", [](const HandRef& g) { return g.ptr->hand.dof(); },
                              "number of movable joints (the columns of joints_before / joints_after)")
@@ -221,7 +225,8 @@ void bind_scene(py::module_& m) {
         "ValueError / RuntimeError naming the file, the field and the value.");
 
   py::class_<ObjectRef>(m, "Object", "An object: visual and collision meshes, mass, COM frame. Made by load_object().")
-      .def_property_readonly("name", [](const ObjectRef& o) { return o.ptr->name; })
+      .def_property_readonly("name", [](const ObjectRef& o) { return o.ptr->name; },
+                             "the object's name (its file's stem, or the built-in's name)")
       .def_property_readonly("spec", [](const ObjectRef& o) { return o.spec; }, "what load_object() was given")
       .def_property_readonly("mass", [](const ObjectRef& o) { return o.ptr->mass; }, "kg")
       .def_property_readonly("load_options", [](const ObjectRef& o) {
@@ -333,20 +338,23 @@ void bind_scene(py::module_& m) {
 
   py::class_<EvaluatorHandle>(m, "Evaluator",
                               "Close-and-shake physics evaluation of grasps (docs/evaluator.md) for one hand and object.")
-      .def(py::init([](const HandRef& hand, const ObjectRef& object, const std::string& physics, const EngineArg& engine,
+      .def(py::init([](const HandRef& hand, const ObjectRef& object, const std::string& physics, const py::object& engine,
                        std::uint64_t seed, int dr_trials) {
              eval::BulletOptions options;
              eval::apply_physics_preset(options, physics);
              options.seed = seed;
              options.domain_randomisation.trials = dr_trials;
-             return EvaluatorHandle{hand, object, evaluator_of(engine, hand, object, options, {}), seed};
+             const auto arg = engine.cast<EngineArg>();
+             return EvaluatorHandle{hand, object, evaluator_of(arg, hand, object, options, {}), seed,
+                                    py::isinstance<py::str>(engine) ? py::object() : engine};
            }),
            py::arg("hand"), py::arg("object"), py::arg("physics") = "default", py::arg("engine") = "bullet",
            py::arg("seed") = 0, py::arg("dr_trials") = 0,
            "Evaluator(hand, object, physics='default', engine='bullet', seed=0, dr_trials=0)\n\nphysics: 'default' "
            "(the paper's protocol) or 'fast'; engine: 'bullet', 'mujoco', 'both', or a CustomEvaluator; seed: of the "
            "prior's S_c and of domain randomisation (dr_trials perturbed trials per success).")
-      .def_property_readonly("name", [](const EvaluatorHandle& e) { return e.evaluator->name(); })
+      .def_property_readonly("name", [](const EvaluatorHandle& e) { return e.evaluator->name(); },
+                             "the back-end: bullet, mujoco, bullet+mujoco, or a CustomEvaluator's name")
       .def("evaluate", &EvaluatorHandle::evaluate, py::arg("poses"), py::arg("synergies") = std::nullopt,
            py::arg("frame") = "com", py::arg("threads") = 0,
            "evaluate(poses, synergies=None, frame='com', threads=0) -> dict\n\nSimulates (N, 7) hand-base poses "

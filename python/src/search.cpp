@@ -2,6 +2,8 @@
 // dataset files into arrays, and coverage of a reference set.
 #include <csignal>
 
+#include <pybind11/stl/filesystem.h>
+
 #include "common.hpp"
 #include "qdgrasp/io/acronym.hpp"
 #include "qdgrasp/io/coverage.hpp"
@@ -184,7 +186,7 @@ void bind_search(py::module_& m) {
         "the search behind qdgrasp.run (see its docstring)");
 
   m.def("read_grasps",
-        [](const std::string& file) {
+        [](const std::filesystem::path& file) {
           io::Hdf5Contents contents;
           {
             const py::gil_scoped_release free;

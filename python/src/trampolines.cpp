@@ -2,6 +2,7 @@
 #include "trampolines.hpp"
 
 #include <cmath>
+#include "qdgrasp/prior/pose_formulas.hpp"
 #include <limits>
 
 namespace qdgrasp::python {
@@ -201,13 +202,29 @@ void bind_grasp_types(py::module_& m) {
                std::to_string(p.z()) + "), synergy " + std::to_string(g.synergy) + ">";
       });
 
+  m.def("contact_pose",
+        [](const py::object& contact, const py::object& normal, double nu, double d, double xi, double omega,
+           const HandRef& hand) {
+          const auto& desc = hand.ptr->description;
+          return pose_array(prior::contact_pose(vector3(contact, "contact"), vector3(normal, "normal"), nu,
+                                                d + desc.wrist_palm_offset, xi, omega, desc.post_rotation,
+                                                desc.roll_axis));
+        },
+        py::arg("contact"), py::arg("normal"), py::arg("nu"), py::arg("d"), py::arg("xi"), py::arg("omega"),
+        py::arg("hand"),
+        "contact_pose(contact, normal, nu, d, xi, omega, hand) -> (7,)\n\nThe contact / approach priors' pose "
+        "(protocol 6.2-6.3): the hand approaching the contact point at angle nu to the normal, azimuth xi, palm d "
+        "from the point (plus the hand's wrist-palm offset), rolled by omega; COM frame. For priors written in "
+        "Python.");
+
   py::class_<SceneView>(m, "PriorScene",
                         "The object side of a prior (valid during do_map only): the contact-point set S_c and the "
                         "finder box, COM frame.")
       .def_property_readonly("finder_box", [](const SceneView& s) {
         return py::make_tuple(array3(s.scene->finder_box().min), array3(s.scene->finder_box().max));
       }, "(lower (3,), upper (3,)) of the contact-point-finder box (protocol 6.1)")
-      .def_property_readonly("contact_count", [](const SceneView& s) { return s.scene->contacts().size(); })
+      .def_property_readonly("contact_count", [](const SceneView& s) { return s.scene->contacts().size(); },
+                             "the number of points of S_c")
       .def("nearest_contact", [](const SceneView& s, const py::object& point) {
              return s.scene->contacts().nearest(vector3(point, "nearest_contact"));
            }, py::arg("point"), "nearest_contact(point) -> int: the index of S_c's point nearest to `point` (3,)")
@@ -227,7 +244,7 @@ void bind_grasp_types(py::module_& m) {
       "The hand's closing genes follow the prior's own; map() checks and clips the genome and sets the synergy. "
       "The search calls do_map holding the GIL (one call at a time).")
       .def(py::init<std::string, std::size_t>(), py::arg("name"), py::arg("genes"))
-      .def_property_readonly("name", &prior::Prior::name)
+      .def_property_readonly("name", &prior::Prior::name, "the prior's name (a run's summary.json records it)")
       .def_property_readonly("genes", &prior::Prior::method_genes, "the genes the prior reads itself")
       .def("genome_size", [](const prior::Prior& p, const HandRef& h) { return p.genome_size(*h.ptr); }, py::arg("hand"),
            "genes + the hand's closing genes")
@@ -252,7 +269,8 @@ void bind_grasp_types(py::module_& m) {
       "joints_after (hand.dof values; default NaN), steps, message. The descriptor is the grasp's position. Calls "
       "hold the GIL: a Python evaluator runs one evaluation at a time.")
       .def(py::init<std::string, const HandRef&, int>(), py::arg("name"), py::arg("hand"), py::arg("shakes") = 2)
-      .def_property_readonly("name", &eval::Evaluator::name);
+      .def_property_readonly("name", &eval::Evaluator::name, "the name given to the constructor (the engine name "
+                             "under grasps/qualities/ in grasps.h5)");
 }
 
 }  // namespace qdgrasp::python

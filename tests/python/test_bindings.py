@@ -1,4 +1,4 @@
-"""The Python module (first step): shapes and dtypes, errors as exceptions with the library's
+"""The Python module's batch evaluation: shapes and dtypes, errors as exceptions with the library's
 messages, evaluation without the GIL, and the same outcomes as the C++ evaluator through
 `qdgrasp evaluate --genomes` (run by ctest with PYTHONPATH=<build>/python)."""
 import threading
@@ -7,11 +7,6 @@ import numpy as np
 import pytest
 
 import qdgrasp
-
-
-@pytest.fixture(scope="module")
-def scene():
-    return qdgrasp.load_hand("builtin:parallel"), qdgrasp.load_object("builtin:mug")
 
 
 def test_shapes_and_dtypes(scene):
@@ -48,6 +43,29 @@ def test_evaluation_releases_the_gil(scene):
     stop[0] = True
     t.join()
     assert during > 1000  # the counting thread ran while the physics did
+
+
+def test_two_python_threads_evaluate_at_once(scene):
+    """While one Python thread's long batch runs in the physics, another thread's short batch
+    starts and finishes: neither holds the GIL while it simulates (an order, not a timing)."""
+    import time
+
+    hand, mug = scene
+    ev = qdgrasp.Evaluator(hand, mug)
+    genomes = np.random.default_rng(5).uniform(-1, 1, (400, 7))
+    ends = {}
+
+    def long_batch():
+        ev.evaluate_genomes("contact_me_scs", genomes, threads=1)
+        ends["long"] = time.monotonic()
+
+    t = threading.Thread(target=long_batch)
+    t.start()
+    time.sleep(0.2)  # the long batch is in the physics by now
+    ev.evaluate_genomes("contact_me_scs", genomes[:5], threads=1)
+    ends["short"] = time.monotonic()
+    t.join()
+    assert ends["short"] < ends["long"]
 
 
 def test_same_outcomes_as_the_program(scene, tmp_path):
