@@ -1,5 +1,5 @@
 // The qdgrasp program (examples/qdgrasp/): what its subcommands share. One file per subcommand:
-// run.cpp (a grasp search and its files), evaluate.cpp (one grasp or a table of them),
+// run.cpp (a grasp search; io::run_search writes its files), evaluate.cpp (one grasp or a table of them),
 // run_files.cpp (coverage, reference and export: commands that read finished runs), list.cpp,
 // and main.cpp (the command line). Every error names the flag or field and the value, and exits
 // with status 2.
@@ -71,8 +71,6 @@ struct RunOptions {
 };
 /// `qdgrasp run`: the search, its dataset and files in `out` (or runs/<method>_seed<S>).
 int run(const io::RunConfig& rc, const std::string& out, const RunOptions& options = {});
-/// The checkpoint's run key of a configuration (io::run_key of its YAML without the thread count).
-[[nodiscard]] std::uint64_t run_key(const io::RunConfig& rc);
 /// `qdgrasp evaluate`: one pose, or a table of poses or genomes.
 int evaluate(const EvaluateOptions& o);
 struct DatasetOptions {

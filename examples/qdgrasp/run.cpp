@@ -20,8 +20,6 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 }  // namespace
 
-std::uint64_t run_key(const io::RunConfig& rc) { return io::run_key(rc); }
-
 int run(const io::RunConfig& rc, const std::string& out, const RunOptions& options) {
   rc.validate();
   const Scene scene = load_scene(rc.hand, rc.object, rc.assets, rc.object_options());

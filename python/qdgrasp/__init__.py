@@ -22,8 +22,6 @@ import csv as _csv
 import json as _json
 import os as _os
 
-import numpy as _np
-
 from . import _qdgrasp
 from ._qdgrasp import (  # noqa: F401
     CustomEvaluator,
@@ -105,6 +103,8 @@ def run(hand, object, method="contact_me_scs", budget=1000, seed=0, threads=0, o
 
 
 def _yaml_value(value):
+    import numpy as _np  # here, not at import: help(qdgrasp) needs no numpy
+
     if isinstance(value, _np.generic):
         return value.item()
     if isinstance(value, _np.ndarray):
@@ -116,6 +116,8 @@ def _yaml_value(value):
 
 def _read_table(path):
     """A CSV file as a dict of columns: numbers as float arrays, the rest as lists of str."""
+    import numpy as _np
+
     with open(path, newline="") as f:
         rows = list(_csv.reader(f))
     if not rows:
