@@ -152,6 +152,10 @@ if(TARGET qdgrasp)
             -DPYTHON=${QDGRASP_H5PY_PYTHON} -DCHECK_H5=${CMAKE_CURRENT_SOURCE_DIR}/cli/check_acronym.py
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_test.cmake)
   if(QDGRASP_H5PY_PYTHON)
+    # Hostile and extreme inputs: exit 2, a message naming the file, field or value, nothing left behind.
+    add_test(NAME qdgrasp_hostile_inputs
+      COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hostile.py $<TARGET_FILE:qdgrasp>
+              ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
     # SIGKILL at random moments, then --resume: the same dataset as the run never interrupted.
     add_test(NAME qdgrasp_run_resume_after_kill
       COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.py $<TARGET_FILE:qdgrasp>
@@ -171,3 +175,17 @@ if(TARGET qdgrasp)
     set_tests_properties(qdgrasp_dataset_slurm_array PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   endif()
 endif()
+
+# The fuzz targets' seeds and every input a fuzzer found (tests/fuzz/regressions/<target>/),
+# replayed by the same harnesses without libFuzzer: a crash or an error that is not a
+# qdgrasp::Error fails the test (tests/fuzz/README.md).
+foreach(name IN ITEMS run_config tables mesh urdf hdf5)
+  add_executable(qdgrasp_fuzz_replay_${name} fuzz/fuzz_${name}.cpp fuzz/replay_main.cpp)
+  target_link_libraries(qdgrasp_fuzz_replay_${name} PRIVATE qdgrasp::qdgrasp qdgrasp_program_options)
+  add_test(NAME fuzz_regressions_${name}
+    COMMAND qdgrasp_fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds/${name}
+            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${name})
+  # The regressions hold files on which assimp and libhdf5 hang: their reader processes are
+  # stopped after 5 s (common/isolated.hpp).
+  set_tests_properties(fuzz_regressions_${name} PROPERTIES ENVIRONMENT "QDGRASP_READER_TIMEOUT=5")
+endforeach()

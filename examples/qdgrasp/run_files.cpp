@@ -32,6 +32,8 @@ int reference(const std::string& out_csv, const std::vector<std::string>& runs, 
 }
 
 int export_run(const std::string& run_dir, const std::string& format, std::string out) {
+  QDGRASP_THROW_UNLESS(fs::is_regular_file(fs::path(run_dir) / "config.yaml"), run_dir,
+                       ": not a run folder (no config.yaml)");
   const io::RunConfig rc = io::load_run_config(fs::path(run_dir) / "config.yaml");
   const gripper::Gripper hand = pipeline::resolve_gripper(rc.hand, rc.assets);
   const fs::path dir(run_dir);

@@ -6,7 +6,11 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
+
+#include "qdgrasp/common/isolated.hpp"
 
 namespace qdgrasp::geometry {
 
@@ -19,11 +23,15 @@ Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
 }
 
 void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& parent,
-             const Vector3& scale, LoadedMesh& out) {
+             const Vector3& scale, LoadedMesh& out, int depth = 0) {
+  // A node tree deeper than any real file: a malformed one (recursion would exhaust the stack).
+  QDGRASP_THROW_UNLESS(depth < 1000, out.source, ": the file's node tree is deeper than 1000 levels");
   const Eigen::Matrix4d world = parent * to_eigen(node.mTransformation);
   if (node.mNumMeshes > 0) {
     TriangleMesh part;
     for (unsigned k = 0; k < node.mNumMeshes; ++k) {
+      QDGRASP_THROW_UNLESS(node.mMeshes[k] < scene.mNumMeshes, out.source, ": a node refers to mesh ", node.mMeshes[k],
+                           " of ", scene.mNumMeshes);
       const aiMesh& mesh = *scene.mMeshes[node.mMeshes[k]];
       TriangleMesh piece;
       piece.vertices.resize(3, mesh.mNumVertices);
@@ -36,6 +44,11 @@ void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& pa
       for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
         const aiFace& face = mesh.mFaces[f];
         if (face.mNumIndices == 3) {
+          // assimp does not check every importer's indices (a malformed PLY names vertices it lacks).
+          for (unsigned k3 = 0; k3 < 3; ++k3) {
+            QDGRASP_THROW_UNLESS(face.mIndices[k3] < mesh.mNumVertices, out.source, ": face ", f, " of mesh '",
+                                 mesh.mName.C_Str(), "' refers to vertex ", face.mIndices[k3], " of ", mesh.mNumVertices);
+          }
           faces.emplace_back(static_cast<int>(face.mIndices[0]), static_cast<int>(face.mIndices[1]),
                              static_cast<int>(face.mIndices[2]));
         } else {
@@ -55,18 +68,11 @@ void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& pa
       out.part_names.emplace_back(node.mName.C_Str());
     }
   }
-  for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], world, scale, out);
+  for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], world, scale, out, depth + 1);
 }
 
-}  // namespace
-
-LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options) {
-  const std::string name = file.string();
-  QDGRASP_THROW_UNLESS(std::filesystem::is_regular_file(file), name, ": mesh file not found");
-  QDGRASP_THROW_UNLESS(std::ifstream(file).good(), name, ": mesh file is not readable");
-  QDGRASP_THROW_UNLESS((options.scale.array() > 0.0).all() && options.scale.allFinite(), name,
-                       ": scale must be > 0 on every axis, got (", options.scale.x(), ", ",
-                       options.scale.y(), ", ", options.scale.z(), ")");
+/// The file through assimp, in this process.
+LoadedMesh read_with_assimp(const std::string& name, const MeshLoadOptions& options) {
   Assimp::Importer importer;
   // Match Bullet's URDF importer on COLLADA: keep <unit meter>, ignore <up_axis>.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
@@ -80,6 +86,91 @@ LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& o
   LoadedMesh out;
   out.source = name;
   collect(*scene, *scene->mRootNode, Eigen::Matrix4d::Identity(), options.scale, out);
+  return out;
+}
+
+// A LoadedMesh as bytes, from the reader process to its parent: counts, then raw arrays.
+template <typename T>
+void put(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <typename T>
+T take(const std::string& in, std::size_t& at) {
+  QDGRASP_THROW_UNLESS(at + sizeof(T) <= in.size(), "mesh reader: truncated answer");
+  T v;
+  std::memcpy(&v, in.data() + at, sizeof v);
+  at += sizeof v;
+  return v;
+}
+
+std::string serialise(const LoadedMesh& m) {
+  std::string out;
+  put(out, std::uint64_t(m.degenerate_triangles));
+  put(out, std::uint64_t(m.parts.size()));
+  for (std::size_t i = 0; i < m.parts.size(); ++i) {
+    const auto& p = m.parts[i];
+    put(out, std::uint64_t(p.vertices.cols()));
+    put(out, std::uint64_t(p.triangles.cols()));
+    put(out, std::uint64_t(m.part_names[i].size()));
+    out.append(m.part_names[i]);
+    out.append(reinterpret_cast<const char*>(p.vertices.data()), std::size_t(p.vertices.size()) * sizeof(double));
+    out.append(reinterpret_cast<const char*>(p.triangles.data()), std::size_t(p.triangles.size()) * sizeof(int));
+  }
+  return out;
+}
+
+LoadedMesh deserialise(const std::string& in, const std::string& name) {
+  LoadedMesh m;
+  m.source = name;
+  std::size_t at = 0;
+  m.degenerate_triangles = std::size_t(take<std::uint64_t>(in, at));
+  const auto parts = take<std::uint64_t>(in, at);
+  for (std::uint64_t i = 0; i < parts; ++i) {
+    const auto nv = take<std::uint64_t>(in, at), nt = take<std::uint64_t>(in, at), nn = take<std::uint64_t>(in, at);
+    const std::size_t bytes = nn + nv * 3 * sizeof(double) + nt * 3 * sizeof(int);
+    QDGRASP_THROW_UNLESS(at + bytes <= in.size(), "mesh reader: truncated answer");
+    m.part_names.emplace_back(in.substr(at, nn));
+    at += nn;
+    TriangleMesh p;
+    p.vertices.resize(3, Eigen::Index(nv));
+    p.triangles.resize(3, Eigen::Index(nt));
+    if (nv > 0) std::memcpy(p.vertices.data(), in.data() + at, nv * 3 * sizeof(double));
+    at += nv * 3 * sizeof(double);
+    if (nt > 0) std::memcpy(p.triangles.data(), in.data() + at, nt * 3 * sizeof(int));
+    at += nt * 3 * sizeof(int);
+    m.parts.push_back(std::move(p));
+  }
+  return m;
+}
+
+}  // namespace
+
+double reader_timeout_seconds() {
+  const char* text = std::getenv("QDGRASP_READER_TIMEOUT");
+  if (text == nullptr || *text == '\0') return 300.0;
+  char* end = nullptr;
+  const double t = std::strtod(text, &end);
+  QDGRASP_THROW_UNLESS(end != text && *end == '\0' && t > 0.0 && t < 1e7, "QDGRASP_READER_TIMEOUT: seconds > 0, got '",
+                       text, "'");
+  return t;
+}
+
+LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options) {
+  const std::string name = file.string();
+  std::error_code ec;  // a path the system refuses (too long, ...) is a bad input, not a crash
+  QDGRASP_THROW_UNLESS(std::filesystem::is_regular_file(file, ec), name, ": mesh file not found",
+                       ec ? " (" + ec.message() + ")" : std::string());
+  QDGRASP_THROW_UNLESS(std::ifstream(file).good(), name, ": mesh file is not readable");
+  QDGRASP_THROW_UNLESS((options.scale.array() > 0.0).all() && options.scale.allFinite(), name,
+                       ": scale must be > 0 on every axis, got (", options.scale.x(), ", ",
+                       options.scale.y(), ", ", options.scale.z(), ")");
+  // assimp runs in a reader process of its own (common/isolated.hpp): some malformed files make
+  // it loop forever or crash, and that must end in an error naming the file, not in a hung run.
+  const LoadedMesh out =
+      options.isolate ? deserialise(run_isolated([&] { return serialise(read_with_assimp(name, options)); },
+                                                 reader_timeout_seconds(), name),
+                                    name)
+                      : read_with_assimp(name, options);
   QDGRASP_THROW_UNLESS(!out.parts.empty(), name, ": mesh has no triangles");
   for (const auto& part : out.parts) part.validate(name);
   return out;

@@ -55,9 +55,13 @@ class Fields {
     return {v[0], v[1], v[2]};
   }
   void finish() const {
+    std::set<std::string> seen;  // yaml-cpp keeps a repeated key and answers with its first value
     for (const auto& entry : node_) {
-      const auto key = entry.first.as<std::string>();
+      QDGRASP_THROW_UNLESS(entry.first.IsScalar(), file_, ": ", where_, " has a field that is not a plain name: '",
+                           YAML::Dump(entry.first), "'");
+      const std::string key = entry.first.Scalar();
       QDGRASP_THROW_UNLESS(known_.count(key) != 0, file_, ": ", where_, " has an unknown field '", key, "'");
+      QDGRASP_THROW_UNLESS(seen.insert(key).second, file_, ": ", where_, " gives the field '", key, "' twice");
     }
   }
   [[nodiscard]] const std::string& file() const { return file_; }
@@ -197,7 +201,9 @@ int Gripper::synergy_index(const std::string& name) const {
 
 Gripper load_gripper(const std::string& description_path, const GripperLoadOptions& options) {
   const fs::path file(description_path);
-  QDGRASP_THROW_UNLESS(fs::is_regular_file(file), file.string(), ": gripper description not found");
+  std::error_code ec;  // a path the system refuses (too long, ...) is a bad input, not a crash
+  QDGRASP_THROW_UNLESS(fs::is_regular_file(file, ec), file.string(), ": gripper description not found",
+                       ec ? " (" + ec.message() + ")" : std::string());
   YAML::Node root;
   try {
     root = YAML::LoadFile(file.string());

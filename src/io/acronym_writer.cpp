@@ -5,10 +5,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
 
+#include "qdgrasp/common/isolated.hpp"
+#include "qdgrasp/geometry/mesh_io.hpp"
 #include "qdgrasp/version.hpp"
 
 namespace qdgrasp::io {
@@ -152,7 +155,16 @@ H5::Group group_at(H5::Group root, const std::string& path) {
 
 }  // namespace
 
+std::size_t acronym_grasp_count_here(const std::filesystem::path& file);
+
 std::size_t acronym_grasp_count(const std::filesystem::path& file) {
+  // In a reader process with a time limit, as read_hdf5 (below): a corrupt file must not hang a
+  // dataset's check of its runs.
+  return std::stoull(run_isolated([&] { return std::to_string(acronym_grasp_count_here(file)); },
+                                  geometry::reader_timeout_seconds(), file.string()));
+}
+
+std::size_t acronym_grasp_count_here(const std::filesystem::path& file) {
   try {
     H5::Exception::dontPrint();
     H5::H5File h5(file.string(), H5F_ACC_RDONLY);
@@ -164,8 +176,74 @@ std::size_t acronym_grasp_count(const std::filesystem::path& file) {
   }
 }
 
-Hdf5Contents read_hdf5(const std::filesystem::path& file) {
-  QDGRASP_THROW_UNLESS(std::filesystem::is_regular_file(file), file.string(), ": no such file");
+namespace {
+
+// Hdf5Contents as bytes, from the reader process to its parent.
+void put_u64(std::string& out, std::uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
+void put_text(std::string& out, const std::string& s) {
+  put_u64(out, s.size());
+  out.append(s);
+}
+std::uint64_t take_u64(const std::string& in, std::size_t& at) {
+  QDGRASP_THROW_UNLESS(at + 8 <= in.size(), "HDF5 reader: truncated answer");
+  std::uint64_t v;
+  std::memcpy(&v, in.data() + at, 8);
+  at += 8;
+  return v;
+}
+std::string take_text(const std::string& in, std::size_t& at) {
+  const std::uint64_t n = take_u64(in, at);
+  QDGRASP_THROW_UNLESS(at + n <= in.size(), "HDF5 reader: truncated answer");
+  std::string s = in.substr(at, n);
+  at += n;
+  return s;
+}
+
+std::string serialise(const Hdf5Contents& c) {
+  std::string out;
+  put_u64(out, c.arrays.size());
+  for (const auto& a : c.arrays) {
+    put_text(out, a.path);
+    put_u64(out, std::uint64_t(a.kind));
+    put_u64(out, a.dims.size());
+    for (const auto d : a.dims) put_u64(out, d);
+    put_text(out, std::string(reinterpret_cast<const char*>(a.floats.data()), a.floats.size() * sizeof(double)));
+    put_text(out, std::string(reinterpret_cast<const char*>(a.integers.data()), a.integers.size() * sizeof(std::int64_t)));
+    put_u64(out, a.strings.size());
+    for (const auto& s : a.strings) put_text(out, s);
+  }
+  put_u64(out, c.attributes.size());
+  for (const auto& [k, v] : c.attributes) {
+    put_text(out, k);
+    put_text(out, v);
+  }
+  return out;
+}
+
+Hdf5Contents deserialise(const std::string& in) {
+  Hdf5Contents c;
+  std::size_t at = 0;
+  for (std::uint64_t n = take_u64(in, at), i = 0; i < n; ++i) {
+    Hdf5Array a;
+    a.path = take_text(in, at);
+    a.kind = Hdf5Array::Kind(take_u64(in, at));
+    for (std::uint64_t r = take_u64(in, at), k = 0; k < r; ++k) a.dims.push_back(std::size_t(take_u64(in, at)));
+    const std::string f = take_text(in, at), g = take_text(in, at);
+    a.floats.resize(f.size() / sizeof(double));
+    if (!a.floats.empty()) std::memcpy(a.floats.data(), f.data(), a.floats.size() * sizeof(double));
+    a.integers.resize(g.size() / sizeof(std::int64_t));
+    if (!a.integers.empty()) std::memcpy(a.integers.data(), g.data(), a.integers.size() * sizeof(std::int64_t));
+    for (std::uint64_t s = take_u64(in, at), k = 0; k < s; ++k) a.strings.push_back(take_text(in, at));
+    c.arrays.push_back(std::move(a));
+  }
+  for (std::uint64_t n = take_u64(in, at), i = 0; i < n; ++i) {
+    std::string k = take_text(in, at);
+    c.attributes.emplace_back(std::move(k), take_text(in, at));
+  }
+  return c;
+}
+
+Hdf5Contents read_hdf5_here(const std::filesystem::path& file) {
   Hdf5Contents out;
   try {
     H5::Exception::dontPrint();
@@ -215,6 +293,17 @@ Hdf5Contents read_hdf5(const std::filesystem::path& file) {
     throw Error(file.string() + ": not a readable HDF5 file (" + e.getFuncName() + ": " + e.getDetailMsg() + ")");
   }
   return out;
+}
+
+}  // namespace
+
+Hdf5Contents read_hdf5(const std::filesystem::path& file) {
+  std::error_code ec;
+  QDGRASP_THROW_UNLESS(std::filesystem::is_regular_file(file, ec), file.string(), ": no such file");
+  // libhdf5 1.10 loops forever on some corrupt files (tests/fuzz): read in a reader process of
+  // its own with a time limit (common/isolated.hpp), as meshes are.
+  return deserialise(run_isolated([&] { return serialise(read_hdf5_here(file)); },
+                                  geometry::reader_timeout_seconds(), file.string()));
 }
 
 void merge_acronym(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,

@@ -13,10 +13,35 @@ namespace qdgrasp::io {
 
 
 PositionKey position_key(double x, double y, double z) {
+  // A key is an integer count of centimetres: a position beyond 1e12 m (or not finite) has none
+  // (its conversion would be undefined), and no object is that large.
+  constexpr double kLimit = 1e12;
+  QDGRASP_THROW_UNLESS(std::abs(x) < kLimit && std::abs(y) < kLimit && std::abs(z) < kLimit, "position (", x, ", ", y,
+                       ", ", z, ") is not finite or beyond 1e12 m");
   // std::nearbyint rounds half to even in the default rounding mode, as numpy's around does.
   return {std::int64_t(std::nearbyint(x * 100.0)), std::int64_t(std::nearbyint(y * 100.0)),
           std::int64_t(std::nearbyint(z * 100.0))};
 }
+
+namespace {
+
+/// A file's position, its errors naming the file and the line.
+PositionKey checked_key(double x, double y, double z, const std::filesystem::path& file, std::size_t line) {
+  try {
+    return position_key(x, y, z);
+  } catch (const Error& e) {
+    throw InvalidArgument(file.string() + ":" + std::to_string(line) + ": " + e.what());
+  }
+}
+
+/// Fitness counts shakes survived: a small whole number.
+int checked_fitness(double fitness, const std::filesystem::path& file, std::size_t line) {
+  QDGRASP_THROW_UNLESS(fitness >= -1e6 && fitness <= 1e6, file.string(), ":", line, ": fitness ", fitness,
+                       " is not a number of shakes");
+  return int(std::lround(fitness));
+}
+
+}  // namespace
 
 void ReferenceSet::add(const PositionKey& key, int fitness) {
   auto [it, inserted] = best_fitness.emplace(key, fitness);
@@ -33,19 +58,22 @@ geometry::Frame parse_frame(const std::string& text, const std::string& what) {
 }
 
 ReferenceSet successful_positions(const std::filesystem::path& run_dir, geometry::Frame frame) {
+  QDGRASP_THROW_UNLESS(std::filesystem::is_regular_file(run_dir / "grasps.csv"), run_dir.string(),
+                       ": not a run folder (no grasps.csv)");
   ReferenceSet out;
   const bool com = frame == geometry::Frame::Com;
-  detail::read_csv(run_dir / "grasps.csv", {"success", "fitness", com ? "com_x" : "x", com ? "com_y" : "y", com ? "com_z" : "z"},
-                   [&](const std::vector<double>& v, std::size_t) {
-    if (v[0] > 0.5) out.add(position_key(v[2], v[3], v[4]), int(std::lround(v[1])));
+  const std::filesystem::path file = run_dir / "grasps.csv";
+  detail::read_csv(file, {"success", "fitness", com ? "com_x" : "x", com ? "com_y" : "y", com ? "com_z" : "z"},
+                   [&](const std::vector<double>& v, std::size_t line) {
+    if (v[0] > 0.5) out.add(checked_key(v[2], v[3], v[4], file, line), checked_fitness(v[1], file, line));
   });
   return out;
 }
 
 ReferenceSet read_reference(const std::filesystem::path& csv) {
   ReferenceSet out;
-  detail::read_csv(csv, {"x", "y", "z", "fitness"}, [&](const std::vector<double>& v, std::size_t) {
-    out.add(position_key(v[0], v[1], v[2]), int(std::lround(v[3])));
+  detail::read_csv(csv, {"x", "y", "z", "fitness"}, [&](const std::vector<double>& v, std::size_t line) {
+    out.add(checked_key(v[0], v[1], v[2], csv, line), checked_fitness(v[3], csv, line));
   });
   return out;
 }

@@ -1,6 +1,8 @@
 // Secondary exports (include/qdgrasp/io/export.hpp).
 #include "qdgrasp/io/export.hpp"
 
+#include <cmath>
+
 #include <cstring>
 
 #include "csv.hpp"
@@ -9,6 +11,8 @@
 namespace qdgrasp::io {
 
 std::vector<ExportedGrasp> read_run_grasps(const std::filesystem::path& run_dir, const gripper::Gripper& gripper) {
+  QDGRASP_THROW_UNLESS(std::filesystem::is_regular_file(run_dir / "grasps.csv"), run_dir.string(),
+                       ": not a run folder (no grasps.csv)");
   std::vector<std::string> columns = {"id", "success", "fitness", "x", "y", "z", "qx", "qy", "qz", "qw"};
   std::vector<std::string> joints;
   for (const auto& j : gripper.hand.joints) {
@@ -16,7 +20,15 @@ std::vector<ExportedGrasp> read_run_grasps(const std::filesystem::path& run_dir,
   }
   for (const auto& j : joints) columns.push_back("q_" + j);
   std::vector<ExportedGrasp> out;
-  detail::read_csv(run_dir / "grasps.csv", columns, [&](const std::vector<double>& v, std::size_t) {
+  const std::filesystem::path file = run_dir / "grasps.csv";
+  detail::read_csv(file, columns, [&](const std::vector<double>& v, std::size_t line) {
+    // Ids are evaluation counters and fitness a number of shakes: anything else is not a run's.
+    QDGRASP_THROW_UNLESS(v[0] >= 0.0 && v[0] < 9e15 && v[0] == std::floor(v[0]), file.string(), ":", line, ": id ", v[0],
+                         " is not an evaluation id");
+    QDGRASP_THROW_UNLESS(std::abs(v[2]) <= 1e6, file.string(), ":", line, ": fitness ", v[2], " is not a number of shakes");
+    const Eigen::Vector4d q(v[6], v[7], v[8], v[9]);
+    QDGRASP_THROW_UNLESS(std::isfinite(q.norm()) && q.norm() > 1e-9 && Eigen::Vector3d(v[3], v[4], v[5]).allFinite(),
+                         file.string(), ":", line, ": the pose is not finite or its quaternion is zero");
     ExportedGrasp g;
     g.id = std::uint64_t(v[0]);
     g.success = v[1] > 0.5;

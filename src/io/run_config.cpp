@@ -206,9 +206,13 @@ struct Reader {
     for (std::size_t i = 0; i < n.size(); ++i) {
       const Path at = {path[0], path[1] + "[" + std::to_string(i) + "]"};
       QDGRASP_THROW_UNLESS(n[i].IsMap(), file, ": key '", dotted(at), "' must be a map");
+      std::set<std::string> seen;
       for (const auto& kv : n[i]) {
-        const auto key = kv.first.as<std::string>();
+        QDGRASP_THROW_UNLESS(kv.first.IsScalar(), file, ": a key of '", dotted(at), "' is not a plain name: '",
+                             YAML::Dump(kv.first), "'");
+        const std::string key = kv.first.Scalar();
         QDGRASP_THROW_UNLESS(fields.count(key) != 0, file, ": unknown key '", dotted(at), ".", key, "'");
+        QDGRASP_THROW_UNLESS(seen.insert(key).second, file, ": key '", dotted(at), ".", key, "' is given twice");
       }
       eval::ShakeSpec s;
       if (n[i]["name"]) s.name = as<std::string>(n[i]["name"], at, "a string");
@@ -276,9 +280,15 @@ struct Writer {
 void check_unknown(const YAML::Node& node, const std::string& prefix, const std::set<std::string>& known,
                    const std::string& file) {
   if (!node.IsMap()) return;
+  // yaml-cpp keeps a repeated key and answers lookups with its first value: a file that sets a
+  // key twice would run with a value its author may not have meant.
+  std::set<std::string> seen;
   for (const auto& kv : node) {
-    const std::string key = prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>();
+    QDGRASP_THROW_UNLESS(kv.first.IsScalar(), file, ": a key under '", prefix.empty() ? "the top level" : prefix,
+                         "' is not a plain name: '", YAML::Dump(kv.first), "'");
+    const std::string key = prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar();
     QDGRASP_THROW_UNLESS(known.count(key) != 0, file, ": unknown key '", key, "'");
+    QDGRASP_THROW_UNLESS(seen.insert(key).second, file, ": key '", key, "' is given twice");
     if (kv.second.IsMap()) check_unknown(kv.second, key, known, file);
   }
 }

@@ -206,6 +206,8 @@ RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOp
   pipeline::GraspSearch search(result.hand, result.object, evaluator, config, plugins.prior);
   result.grid = search.grid();
   const bool files = !dir.empty();
+  QDGRASP_THROW_UNLESS(!files || !fs::exists(dir) || fs::is_directory(dir), dir.string(),
+                       ": the run folder (--out) is a file, not a folder");
   if (files) fs::create_directories(dir);
   // One process writes a run folder at a time: a second run or a --resume while the first still
   // runs would interleave their checkpoints and files. Nothing is touched before this.

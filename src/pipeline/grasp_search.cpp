@@ -54,7 +54,13 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
 }
 
 void SearchConfig::validate() const {
-  QDGRASP_THROW_UNLESS(budget > 0, "budget: must be > 0");
+  // Beyond these a run is a typo, not a plan: 10^9 valid evaluations is years of a 2-core machine
+  // (a grasped Panda evaluation costs ~50 ms), and a pool of more than 1024 threads is no machine's.
+  constexpr std::size_t kMaxBudget = 1'000'000'000;
+  constexpr unsigned kMaxThreads = 1024;
+  QDGRASP_THROW_UNLESS(budget > 0 && budget <= kMaxBudget, "budget: must be in [1, ", kMaxBudget,
+                       "] valid evaluations, got ", budget);
+  QDGRASP_THROW_UNLESS(threads <= kMaxThreads, "threads: must be at most ", kMaxThreads, " (0 = all cores), got ", threads);
   QDGRASP_THROW_UNLESS(batch_size > 0, "batch_size: must be > 0");
   QDGRASP_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0, "sigma: must be >= 0, got ", sigma);
   QDGRASP_THROW_UNLESS(per_gene_probability >= 0.0 && per_gene_probability <= 1.0,

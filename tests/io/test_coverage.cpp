@@ -90,5 +90,11 @@ TEST_CASE("Bad coverage inputs name the file, line and column", "[io][coverage]"
                                                                    Catch::Contains("abc"));
   dir.write("nofit.csv", "x,y,z\n0,0,0\n");
   CHECK_THROWS_WITH(io::read_reference(dir.path / "nofit.csv"), Catch::Contains("no column 'fitness'"));
-  CHECK_THROWS_WITH(io::successful_positions(dir.path / "missing_run"), Catch::Contains("cannot open"));
+  CHECK_THROWS_WITH(io::successful_positions(dir.path / "missing_run"), Catch::Contains("not a run folder"));
+  // Hostile values (found by tests/fuzz): a position beyond any object, a fitness that is no count.
+  dir.write("far.csv", "x,y,z,fitness\n0,0,8.8e115,2\n");
+  CHECK_THROWS_WITH(io::read_reference(dir.path / "far.csv"), Catch::Contains("far.csv:2") && Catch::Contains("1e12 m"));
+  dir.write("fit.csv", "x,y,z,fitness\n0,0,0,1e300\n");
+  CHECK_THROWS_WITH(io::read_reference(dir.path / "fit.csv"), Catch::Contains("fit.csv:2") &&
+                                                                 Catch::Contains("not a number of shakes"));
 }

@@ -101,4 +101,23 @@ TEST_CASE("Bad configuration files are errors naming the file and the key", "[io
   fails("mujoco:\n  condim: 5\n", "mujoco.condim");
   fails("mujoco:\n  rolling_scale: -1\n", "mujoco.rolling_scale");
   fails("mujoco:\n  contacts: gjk\n", "mujoco.contacts");
+  // Hostile files (issue 18): a key given twice, a key that is not a name, sizes beyond sense.
+  fails("budget: 10\nbatch_size: 5\nbudget: 20\n", "key 'budget' is given twice");
+  fails("cma:\n  batch: 4\n  batch: 8\n", "key 'cma.batch' is given twice");
+  fails("? [budget]\n: 10\n", "is not a plain name");
+  fails("budget: 1000000000000000000\n", "budget: must be in [1, 1000000000]");
+  fails("threads: 100000\n", "threads: must be at most 1024");
+}
+
+TEST_CASE("Aliases that would expand exponentially are unknown keys, not a memory blow-up", "[io][config]") {
+  // The billion-laughs shape: yaml-cpp shares aliased nodes instead of copying them, and the
+  // reader stops at the first key it does not know.
+  test::ScratchDir dir("config_laughs");
+  std::string text = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 20; ++i) {
+    text += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) text += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    text += "]\n";
+  }
+  CHECK_THROWS_WITH(io::load_run_config(dir.write("laughs.yaml", text)), Catch::Contains("unknown key 'a0'"));
 }

@@ -68,7 +68,7 @@ def test_read_grasps_shapes_and_dtypes(runs):
     assert h5["grasps/qd/id"].dtype == np.int64 and h5["grasps/qd/id"].shape == (n,)
     assert h5["grasps/joint_names"] == ["left_finger_joint", "right_finger_joint"]
     assert isinstance(h5["object/file"], str) and h5["attrs"]["format"]
-    with pytest.raises(RuntimeError, match="not a readable HDF5 file"):
+    with pytest.raises(ValueError, match="not a readable HDF5 file"):
         qdgrasp.read_grasps(py_dir / "grasps.csv")
     with pytest.raises(ValueError, match="not a run folder"):
         qdgrasp.read_run(py_dir / "meshes")

@@ -18,7 +18,14 @@ namespace qdgrasp::geometry {
 
 struct MeshLoadOptions {
   Vector3 scale = Vector3::Ones();  // applied after the file's own transforms (URDF <mesh scale>)
+  /// Read the file in a child process (common/isolated.hpp), so that a malformed file on which
+  /// assimp hangs or crashes ends in an error after reader_timeout_seconds(); off: in this process.
+  bool isolate = true;
 };
+
+/// How long a reader process may take over one file: $QDGRASP_READER_TIMEOUT seconds, default 300
+/// (a million-triangle mesh takes seconds).
+[[nodiscard]] double reader_timeout_seconds();
 
 struct LoadedMesh {
   std::string source;                    // the file, for messages
@@ -30,7 +37,8 @@ struct LoadedMesh {
 };
 
 /// Loads every part of a mesh file. Throws qdgrasp::Error naming the file when it is missing,
-/// unreadable, has no triangles or has non-finite vertices, or when a scale is not > 0.
+/// unreadable, has no triangles or has non-finite vertices, or when a scale is not > 0;
+/// qdgrasp::IsolatedFailure when the reader ran past its time limit or crashed.
 [[nodiscard]] LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options = {});
 
 }  // namespace qdgrasp::geometry

@@ -99,7 +99,8 @@ struct Hdf5Contents {
   std::vector<std::pair<std::string, std::string>> attributes;  // the root's string attributes
 };
 /// Every dataset and root attribute of an HDF5 file (an ACRONYM file of a run or a merged
-/// dataset view: what qdgrasp.read_grasps gives Python). Throws qdgrasp::Error naming the file.
+/// dataset view: what qdgrasp.read_grasps gives Python), read in a reader process with a time
+/// limit (common/isolated.hpp). Throws qdgrasp::Error naming the file.
 [[nodiscard]] Hdf5Contents read_hdf5(const std::filesystem::path& file);
 
 /// Writes every record (positives and negatives). Throws qdgrasp::Error naming the file.

@@ -1,0 +1,68 @@
+// What the fuzz targets share (libFuzzer, tests/fuzz/README.md). Every parser of user input
+// takes a file, so an input is written to a scratch file first (in /dev/shm when there is one:
+// the fuzzer runs thousands of inputs a second). A qdgrasp::Error is the answer a bad input must
+// get (a clear message naming the file); any other exception, a crash, a hang or a sanitizer
+// report is a finding.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <unistd.h>
+
+#include "qdgrasp/common/error.hpp"
+#include "qdgrasp/common/isolated.hpp"
+
+namespace qdgrasp::fuzz {
+
+/// A folder of this process's own for scratch files.
+inline const std::filesystem::path& scratch_dir() {
+  static const std::filesystem::path dir = [] {
+    const std::filesystem::path base = std::filesystem::exists("/dev/shm") ? "/dev/shm" : std::filesystem::temp_directory_path();
+    std::filesystem::path d = base / ("qdgrasp_fuzz_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+/// Writes `data` to scratch_dir()/name and returns its path.
+inline std::filesystem::path scratch_file(const std::string& name, std::string_view data) {
+  const std::filesystem::path file = scratch_dir() / name;
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out.write(data.data(), std::streamsize(data.size()));
+  return file;
+}
+
+inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
+  return {reinterpret_cast<const char*>(data), size};
+}
+
+/// Runs `parse`; a qdgrasp::Error (the documented answer to bad input) is swallowed, and its
+/// message must name something (an empty message is a finding too).
+template <typename F>
+void expect_clear_errors(F&& parse) {
+  try {
+    parse();
+  } catch (const qdgrasp::IsolatedFailure& e) {
+    // A third-party reader that hung was stopped: the error users get, and assimp's or libhdf5's
+    // bug, not ours (README.md, "Findings"). A crash or a sanitizer exit of the reader process
+    // is a finding: our code runs there too.
+    if (std::string_view(e.what()).find("did not finish") == std::string_view::npos) {
+      std::fprintf(stderr, "reader process: %s\n", e.what());
+      std::abort();
+    }
+  } catch (const qdgrasp::Error& e) {
+    if (std::string_view(e.what()).empty()) {
+      std::fprintf(stderr, "qdgrasp::Error with an empty message\n");
+      std::abort();
+    }
+  }
+}
+
+}  // namespace qdgrasp::fuzz

@@ -1,0 +1,4 @@
+hand: builtin:parallel
+object: builtin:mug
+seed: 3
+batch_size: 10
