@@ -41,6 +41,9 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 void put_pose(double* out, const geometry::Isometry3& t);
 [[nodiscard]] py::array_t<double> pose_array(const geometry::Isometry3& t);
 [[nodiscard]] std::vector<std::string> joint_names(const gripper::Gripper& g);
+/// A 3-vector as a (3,) array, and any 3-value array-like as a vector (`what` names it in errors).
+[[nodiscard]] py::array_t<double> array3(const Eigen::Vector3d& v);
+[[nodiscard]] Eigen::Vector3d vector3(const py::handle& o, const char* what);
 /// The outcome arrays of a batch (docs/python.md "Outcome arrays").
 [[nodiscard]] py::dict outcome_arrays(const std::vector<eval::EvaluationResult>& results,
                                       const std::vector<prior::Grasp>& grasps, std::size_t dof);

@@ -50,6 +50,14 @@ void put_pose(double* out, const geometry::Isometry3& t) {
   out[6] = q.w();
 }
 
+py::array_t<double> array3(const Eigen::Vector3d& v) { return py::array_t<double>(3, v.data()); }
+
+Eigen::Vector3d vector3(const py::handle& o, const char* what) {
+  const auto a = py::cast<Array>(o);
+  QDGRASP_THROW_UNLESS(a.size() == 3, what, ": expected 3 values, got ", a.size());
+  return {a.data()[0], a.data()[1], a.data()[2]};
+}
+
 py::array_t<double> pose_array(const geometry::Isometry3& t) {
   py::array_t<double> out(7);
   put_pose(out.mutable_data(), t);
@@ -193,7 +201,6 @@ struct EvaluatorHandle {
   }
 };
 
-py::array_t<double> vector3_array(const Eigen::Vector3d& v) { return py::array_t<double>(3, v.data()); }
 
 }  // namespace
 
@@ -236,7 +243,7 @@ void bind_scene(py::module_& m) {
         d["object_scale"] = o.scale;
         return d;
       }, "the mass, density and scale load_object() was given (a run's object_mass, object_density, object_scale)")
-      .def_property_readonly("com_in_mesh", [](const ObjectRef& o) { return vector3_array(o.ptr->com_in_mesh); },
+      .def_property_readonly("com_in_mesh", [](const ObjectRef& o) { return array3(o.ptr->com_in_mesh); },
                              "the centre of mass in the mesh-file frame (the COM frame's origin)")
       .def_property_readonly("warnings", [](const ObjectRef& o) { return o.ptr->warnings; },
                              "what the loader decided (a mass from a density, a decomposition)")

@@ -171,9 +171,7 @@ void bind_search(py::module_& m) {
             throw py::error_already_set();
           }
           py::dict d;
-          const std::size_t genes = plugins.prior ? plugins.prior->genome_size(*result.hand)
-                                                  : pipeline::make_prior(rc.search.method.prior, *result.hand)->genome_size(*result.hand);
-          d["grasps"] = dataset_arrays(result.dataset, *result.hand, *result.object, genes);
+          d["grasps"] = dataset_arrays(result.dataset, *result.hand, *result.object, result.genome_size);
           d["stats"] = stats_dict(result.last, result.coverage);
           d["interrupted"] = result.interrupted;
           d["dir"] = out.empty() ? py::object(py::none()) : py::object(py::str(out));

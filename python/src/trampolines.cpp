@@ -14,14 +14,6 @@ struct SceneView {
   const prior::PriorScene* scene;
 };
 
-py::array_t<double> array3(const Eigen::Vector3d& v) { return py::array_t<double>(3, v.data()); }
-
-Eigen::Vector3d vector3(const py::handle& o, const char* what) {
-  const auto a = py::cast<Array>(o);
-  QDGRASP_THROW_UNLESS(a.size() == 3, what, ": expected 3 values, got ", a.size());
-  return {a.data()[0], a.data()[1], a.data()[2]};
-}
-
 class PythonPrior : public prior::Prior {
  public:
   PythonPrior(std::string name, std::size_t genes) : name_(std::move(name)), genes_(genes) {

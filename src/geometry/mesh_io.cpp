@@ -6,7 +6,6 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
 
@@ -144,16 +143,6 @@ LoadedMesh deserialise(const std::string& in, const std::string& name) {
 }
 
 }  // namespace
-
-double reader_timeout_seconds() {
-  const char* text = std::getenv("QDGRASP_READER_TIMEOUT");
-  if (text == nullptr || *text == '\0') return 300.0;
-  char* end = nullptr;
-  const double t = std::strtod(text, &end);
-  QDGRASP_THROW_UNLESS(end != text && *end == '\0' && t > 0.0 && t < 1e7, "QDGRASP_READER_TIMEOUT: seconds > 0, got '",
-                       text, "'");
-  return t;
-}
 
 LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options) {
   const std::string name = file.string();

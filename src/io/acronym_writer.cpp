@@ -11,7 +11,6 @@
 #include <map>
 
 #include "qdgrasp/common/isolated.hpp"
-#include "qdgrasp/geometry/mesh_io.hpp"
 #include "qdgrasp/version.hpp"
 
 namespace qdgrasp::io {
@@ -153,17 +152,6 @@ H5::Group group_at(H5::Group root, const std::string& path) {
   }
 }
 
-}  // namespace
-
-std::size_t acronym_grasp_count_here(const std::filesystem::path& file);
-
-std::size_t acronym_grasp_count(const std::filesystem::path& file) {
-  // In a reader process with a time limit, as read_hdf5 (below): a corrupt file must not hang a
-  // dataset's check of its runs.
-  return std::stoull(run_isolated([&] { return std::to_string(acronym_grasp_count_here(file)); },
-                                  geometry::reader_timeout_seconds(), file.string()));
-}
-
 std::size_t acronym_grasp_count_here(const std::filesystem::path& file) {
   try {
     H5::Exception::dontPrint();
@@ -174,6 +162,15 @@ std::size_t acronym_grasp_count_here(const std::filesystem::path& file) {
   } catch (const H5::Exception& e) {
     throw Error(file.string() + ": not a readable ACRONYM file (" + e.getFuncName() + ": " + e.getDetailMsg() + ")");
   }
+}
+
+}  // namespace
+
+std::size_t acronym_grasp_count(const std::filesystem::path& file) {
+  // In a reader process with a time limit, as read_hdf5 (below): a corrupt file must not hang a
+  // dataset's check of its runs.
+  return std::stoull(run_isolated([&] { return std::to_string(acronym_grasp_count_here(file)); },
+                                  reader_timeout_seconds(), file.string()));
 }
 
 namespace {
@@ -303,7 +300,7 @@ Hdf5Contents read_hdf5(const std::filesystem::path& file) {
   // libhdf5 1.10 loops forever on some corrupt files (tests/fuzz): read in a reader process of
   // its own with a time limit (common/isolated.hpp), as meshes are.
   return deserialise(run_isolated([&] { return serialise(read_hdf5_here(file)); },
-                                  geometry::reader_timeout_seconds(), file.string()));
+                                  reader_timeout_seconds(), file.string()));
 }
 
 void merge_acronym(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,

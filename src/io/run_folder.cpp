@@ -205,6 +205,7 @@ RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOp
       plugins.evaluator ? plugins.evaluator : eval::make_evaluator(rc.engine, result.hand, result.object, physics, rc.mujoco);
   pipeline::GraspSearch search(result.hand, result.object, evaluator, config, plugins.prior);
   result.grid = search.grid();
+  result.genome_size = search.prior().genome_size(hand);
   const bool files = !dir.empty();
   QDGRASP_THROW_UNLESS(!files || !fs::exists(dir) || fs::is_directory(dir), dir.string(),
                        ": the run folder (--out) is a file, not a folder");

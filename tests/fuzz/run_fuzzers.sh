@@ -42,8 +42,9 @@ for target in run_config tables mesh urdf hdf5; do
     esac
   fi
   echo "== qdgrasp_fuzz_$target: ${seconds} s from $(ls "$corpus" | wc -l) inputs"
-  # -rss_limit_mb: a million-triangle mesh is a limit to report, not a crash of the harness.
-  if ! "$build/tests/fuzz/qdgrasp_fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
+  # -rss_limit_mb (also the malloc limit, in the reader processes too): libhdf5 asks for ~4 GB on
+  # some corrupt sizes, which a 24-GiB machine grants or refuses (bad_alloc: an error), not a finding.
+  if ! "$build/tests/fuzz/qdgrasp_fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=16384 \
        -max_len=262144 -artifact_prefix="$artifacts/" -print_final_stats=1 "$corpus" 2>"$build/fuzz_$target.log"; then
     echo "qdgrasp_fuzz_$target: FOUND a failing input (in $artifacts/):"
     grep -E "ERROR|SUMMARY|uncaught|Test unit written" "$build/fuzz_$target.log" | head -20

@@ -13,6 +13,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -27,6 +28,18 @@ class IsolatedFailure : public Error {
  public:
   using Error::Error;
 };
+
+/// How long a reader process may take over one file: $QDGRASP_READER_TIMEOUT seconds, default 300
+/// (a million-triangle mesh takes seconds).
+[[nodiscard]] inline double reader_timeout_seconds() {
+  const char* text = std::getenv("QDGRASP_READER_TIMEOUT");
+  if (text == nullptr || *text == '\0') return 300.0;
+  char* end = nullptr;
+  const double t = std::strtod(text, &end);
+  QDGRASP_THROW_UNLESS(end != text && *end == '\0' && t > 0.0 && t < 1e7, "QDGRASP_READER_TIMEOUT: seconds > 0, got '",
+                       text, "'");
+  return t;
+}
 
 /// Runs `work` (returning the bytes of its result) in a forked child and returns those bytes.
 /// A qdgrasp::Error thrown in the child is thrown again here with the same message (as

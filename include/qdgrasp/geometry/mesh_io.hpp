@@ -19,13 +19,9 @@ namespace qdgrasp::geometry {
 struct MeshLoadOptions {
   Vector3 scale = Vector3::Ones();  // applied after the file's own transforms (URDF <mesh scale>)
   /// Read the file in a child process (common/isolated.hpp), so that a malformed file on which
-  /// assimp hangs or crashes ends in an error after reader_timeout_seconds(); off: in this process.
+  /// assimp hangs or crashes ends in an error after qdgrasp::reader_timeout_seconds(); off: here.
   bool isolate = true;
 };
-
-/// How long a reader process may take over one file: $QDGRASP_READER_TIMEOUT seconds, default 300
-/// (a million-triangle mesh takes seconds).
-[[nodiscard]] double reader_timeout_seconds();
 
 struct LoadedMesh {
   std::string source;                    // the file, for messages

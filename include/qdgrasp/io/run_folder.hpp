@@ -61,6 +61,7 @@ struct RunResult {
   std::shared_ptr<const gripper::Gripper> hand;
   std::shared_ptr<const geometry::ObjectModel> object;
   pipeline::BehaviourGrid grid;
+  std::size_t genome_size = 0;  // genes of the search's prior for the hand
 };
 
 /// Runs the search of `rc`. With a folder, writes it as `qdgrasp run --out dir` does (locked
