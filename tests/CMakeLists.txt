@@ -156,6 +156,12 @@ if(TARGET qdgrasp)
     add_test(NAME qdgrasp_hostile_inputs
       COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hostile.py $<TARGET_FILE:qdgrasp>
               ${CMAKE_CURRENT_BINARY_DIR}/hostile_work)
+    # A full disk (a small tmpfs, when this user may mount one), a file-size limit, an unwritable
+    # folder, two runs on one --out: an error naming the file, whole files, --resume completes.
+    add_test(NAME qdgrasp_run_faults
+      COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_faults.py $<TARGET_FILE:qdgrasp>
+              ${CMAKE_CURRENT_BINARY_DIR}/faults_work)
+    set_tests_properties(qdgrasp_run_faults PROPERTIES TIMEOUT 600)
     # SIGKILL at random moments, then --resume: the same dataset as the run never interrupted.
     add_test(NAME qdgrasp_run_resume_after_kill
       COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.py $<TARGET_FILE:qdgrasp>
@@ -179,7 +185,7 @@ endif()
 # The fuzz targets' seeds and every input a fuzzer found (tests/fuzz/regressions/<target>/),
 # replayed by the same harnesses without libFuzzer: a crash or an error that is not a
 # qdgrasp::Error fails the test (tests/fuzz/README.md).
-foreach(name IN ITEMS run_config tables mesh urdf hdf5)
+foreach(name IN ITEMS run_config tables mesh object urdf hdf5)
   add_executable(qdgrasp_fuzz_replay_${name} fuzz/fuzz_${name}.cpp fuzz/replay_main.cpp)
   target_link_libraries(qdgrasp_fuzz_replay_${name} PRIVATE qdgrasp::qdgrasp qdgrasp_program_options)
   add_test(NAME fuzz_regressions_${name}

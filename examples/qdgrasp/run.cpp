@@ -28,6 +28,9 @@ int run(const io::RunConfig& rc, const std::string& out, const RunOptions& optio
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // A file-size limit (ulimit -f) kills with SIGXFSZ by default; ignored, the write that passes
+  // it fails with EFBIG instead, and the run ends with an error naming the file, its files whole.
+  std::signal(SIGXFSZ, SIG_IGN);
   io::RunFolderOptions folder;
   folder.resume = options.resume;
   folder.stop = &g_stop;

@@ -4,7 +4,9 @@
 
 #include <urdf_model/model.h>
 
+#include <cmath>
 #include <filesystem>
+#include <utility>
 #include <string>
 
 #include "qdgrasp/geometry/triangle_mesh.hpp"
@@ -28,6 +30,27 @@ struct UrdfMeshRef {
   std::filesystem::path file = mesh.filename;
   if (file.is_relative()) file = urdf_file.parent_path() / file;
   return {file, scale};
+}
+
+/// Throws naming the URDF and the link when its <inertial> is broken: a mass that is negative or
+/// not finite, or an inertia tensor with a negative or non-finite moment. The tensor itself is
+/// not used (pybullet, and qdgrasp after it, takes a link's inertia from its collision shape:
+/// seed protocol 2), and zeros are common placeholders in vendor files, so zero is accepted; a
+/// negative moment is no body at all, a sign the file is not what its author meant.
+inline void check_urdf_inertial(const urdf::Inertial& inertial, const std::filesystem::path& urdf_file,
+                                const std::string& link) {
+  QDGRASP_THROW_UNLESS(std::isfinite(inertial.mass) && inertial.mass >= 0.0, urdf_file.string(), ": link '", link,
+                       "' <inertial><mass value> must be >= 0, got ", inertial.mass);
+  const std::pair<const char*, double> moments[] = {{"ixx", inertial.ixx}, {"iyy", inertial.iyy}, {"izz", inertial.izz}};
+  for (const auto& [name, value] : moments) {
+    QDGRASP_THROW_UNLESS(std::isfinite(value) && value >= 0.0, urdf_file.string(), ": link '", link,
+                         "' <inertial><inertia ", name, "> must be >= 0, got ", value);
+  }
+  const std::pair<const char*, double> products[] = {{"ixy", inertial.ixy}, {"ixz", inertial.ixz}, {"iyz", inertial.iyz}};
+  for (const auto& [name, value] : products) {
+    QDGRASP_THROW_UNLESS(std::isfinite(value), urdf_file.string(), ": link '", link, "' <inertial><inertia ", name,
+                         "> must be finite, got ", value);
+  }
 }
 
 }  // namespace qdgrasp::detail

@@ -6,7 +6,9 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <fstream>
 
 #include "qdgrasp/common/isolated.hpp"
@@ -21,8 +23,15 @@ Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
   return out;
 }
 
+/// The file's own coordinates (before node transforms and scale), as assimp holds them.
+struct RawExtent {
+  double max_abs = 0.0;
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d max = -min;
+};
+
 void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& parent,
-             const Vector3& scale, LoadedMesh& out, int depth = 0) {
+             const Vector3& scale, LoadedMesh& out, RawExtent& raw, int depth = 0) {
   // A node tree deeper than any real file: a malformed one (recursion would exhaust the stack).
   QDGRASP_THROW_UNLESS(depth < 1000, out.source, ": the file's node tree is deeper than 1000 levels");
   const Eigen::Matrix4d world = parent * to_eigen(node.mTransformation);
@@ -36,6 +45,11 @@ void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& pa
       piece.vertices.resize(3, mesh.mNumVertices);
       for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
         const Eigen::Vector4d p(mesh.mVertices[v].x, mesh.mVertices[v].y, mesh.mVertices[v].z, 1.0);
+        if (p.allFinite()) {
+          raw.max_abs = std::max(raw.max_abs, p.head<3>().cwiseAbs().maxCoeff());
+          raw.min = raw.min.cwiseMin(p.head<3>());
+          raw.max = raw.max.cwiseMax(p.head<3>());
+        }
         piece.vertices.col(v) = (world * p).head<3>().cwiseProduct(scale);
       }
       // Only triangles: points and lines (assimp's view of degenerate faces) are dropped.
@@ -67,7 +81,7 @@ void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& pa
       out.part_names.emplace_back(node.mName.C_Str());
     }
   }
-  for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], world, scale, out, depth + 1);
+  for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], world, scale, out, raw, depth + 1);
 }
 
 /// The file through assimp, in this process.
@@ -84,7 +98,21 @@ LoadedMesh read_with_assimp(const std::string& name, const MeshLoadOptions& opti
   }
   LoadedMesh out;
   out.source = name;
-  collect(*scene, *scene->mRootNode, Eigen::Matrix4d::Identity(), options.scale, out);
+  RawExtent raw;
+  collect(*scene, *scene->mRootNode, Eigen::Matrix4d::Identity(), options.scale, out, raw);
+  // assimp (Debian's build) holds coordinates as 32-bit floats, whose spacing grows with the
+  // distance from the origin: a 5 cm object 10^6 units away is read on a 6 cm lattice and falls
+  // apart (not closed, degenerate). A mesh whose coordinates are that coarse against its own
+  // size is refused, naming the distance, rather than simulated as something else.
+  const double size = (raw.max - raw.min).maxCoeff();
+  if (size > 0.0) {
+    const auto far = static_cast<float>(raw.max_abs);
+    const double spacing = double(std::nextafter(far, std::numeric_limits<float>::infinity())) - double(far);
+    QDGRASP_THROW_UNLESS(spacing <= 1e-4 * size, name, ": the mesh is ", size, " units across but lies up to ",
+                         raw.max_abs, " units from the file's origin; assimp reads coordinates as 32-bit floats, ",
+                         "which there are ", spacing, " units apart (more than 1/10,000 of the mesh's size): ",
+                         "move the mesh near its origin");
+  }
   return out;
 }
 
@@ -144,6 +172,29 @@ LoadedMesh deserialise(const std::string& in, const std::string& name) {
 
 }  // namespace
 
+LoadedMesh mesh_from_arrays(std::string source, Eigen::Matrix3Xd vertices, Eigen::Matrix3Xi triangles) {
+  LoadedMesh out;
+  out.source = std::move(source);
+  const Eigen::Index n = vertices.cols();
+  for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      QDGRASP_THROW_UNLESS(triangles(k, t) >= 0 && triangles(k, t) < n, out.source, ": triangle ", t,
+                           " refers to vertex ", triangles(k, t), " of ", n);
+    }
+  }
+  TriangleMesh part;
+  part.vertices = std::move(vertices);
+  part.triangles = std::move(triangles);
+  part.validate(out.source);
+  part.weld();
+  out.degenerate_triangles = part.remove_degenerate_triangles();
+  QDGRASP_THROW_UNLESS(!part.empty(), out.source, ": mesh has no triangles (", out.degenerate_triangles,
+                       " degenerate ones dropped: repeated vertices or zero area)");
+  out.parts.push_back(std::move(part));
+  out.part_names.emplace_back("mesh");
+  return out;
+}
+
 LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options) {
   const std::string name = file.string();
   std::error_code ec;  // a path the system refuses (too long, ...) is a bad input, not a crash
@@ -160,7 +211,10 @@ LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& o
                                                  reader_timeout_seconds(), name),
                                     name)
                       : read_with_assimp(name, options);
-  QDGRASP_THROW_UNLESS(!out.parts.empty(), name, ": mesh has no triangles");
+  QDGRASP_THROW_UNLESS(!out.parts.empty(), name, ": mesh has no triangles",
+                       out.degenerate_triangles > 0
+                           ? " (" + std::to_string(out.degenerate_triangles) + " degenerate ones dropped: repeated vertices, zero area, points or lines)"
+                           : std::string());
   for (const auto& part : out.parts) part.validate(name);
   return out;
 }

@@ -47,15 +47,29 @@ void set_collision(ObjectModel& object, const LoadedMesh& collision) {
       object.collision_parts.push_back(collision.parts[i]);
       continue;
     }
-    const ConvexDecomposition split = decompose_convex(collision.parts[i]);
+    ConvexDecomposition split;
+    try {
+      split = decompose_convex(collision.parts[i]);
+    } catch (const Error& e) {
+      throw Error(collision.source + ": collision part " + std::to_string(i) + " ('" + collision.part_names[i] +
+                  "'): " + e.what());
+    }
     object.collision_source =
         split.method == ConvexDecomposition::Method::Hacd ? CollisionSource::Hacd : CollisionSource::ConvexHull;
-    object.warnings.push_back(collision.source + ": collision part " + std::to_string(i) + " ('" +
+    object.warnings.push_back((collision.source == object.source ? std::string() : collision.source + ": ") + "collision part " + std::to_string(i) + " ('" +
                               collision.part_names[i] + "') is not convex: " + to_string(object.collision_source) +
                               " with " + std::to_string(split.parts.size()) + " parts" +
                               (split.note.empty() ? "" : " (" + split.note + ")"));
     object.collision_parts.insert(object.collision_parts.end(), split.parts.begin(), split.parts.end());
   }
+}
+
+void check_mesh_options(const std::string& source, const ObjectLoadOptions& options) {
+  QDGRASP_THROW_UNLESS(std::isfinite(options.density) && options.density >= 0.0, source,
+                       ": density must be >= 0 kg/m^3, got ", options.density);
+  QDGRASP_THROW_UNLESS(std::isfinite(options.mass) && (options.mass > 0.0 || (options.mass == 0.0 && options.density > 0.0)),
+                       source, ": a bare mesh needs a mass > 0 (ObjectLoadOptions::mass) or a density, got mass ",
+                       options.mass);
 }
 
 void move_to_com(ObjectModel& object) {
@@ -83,6 +97,7 @@ ObjectModel load_object_urdf(const fs::path& file) {
   ObjectModel object;
   object.name = model->getName();
   object.source = file.string();
+  detail::check_urdf_inertial(*link.inertial, file, link.name);
   object.mass = link.inertial->mass;
   QDGRASP_THROW_UNLESS(std::isfinite(object.mass) && object.mass > 0.0, file.string(), ": ", where,
                        " <inertial><mass value> must be > 0, got ", object.mass);
@@ -92,6 +107,7 @@ ObjectModel load_object_urdf(const fs::path& file) {
   const detail::UrdfMeshRef visual = mesh_of(link.visual->geometry, file, where + " <visual>");
   const LoadedMesh visual_mesh = load_mesh(visual.file, {visual.scale});
   object.visual = visual_mesh.merged();
+  object.check_size();
   object.degenerate_triangles = visual_mesh.degenerate_triangles;
   const detail::UrdfMeshRef collision = mesh_of(link.collision->geometry, file, where + " <collision>");
   set_collision(object, load_mesh(collision.file, {collision.scale}));
@@ -101,17 +117,24 @@ ObjectModel load_object_urdf(const fs::path& file) {
 }
 
 ObjectModel load_object_mesh(const fs::path& file, const ObjectLoadOptions& options) {
-  QDGRASP_THROW_UNLESS(std::isfinite(options.density) && options.density >= 0.0, file.string(),
-                       ": density must be >= 0 kg/m^3, got ", options.density);
-  QDGRASP_THROW_UNLESS(std::isfinite(options.mass) && (options.mass > 0.0 || (options.mass == 0.0 && options.density > 0.0)),
-                       file.string(), ": a bare mesh needs a mass > 0 (ObjectLoadOptions::mass) or a density, got mass ",
-                       options.mass);
-  ObjectModel object;
-  object.name = file.stem().string();
-  object.source = file.string();
-  object.mass = options.mass;
+  check_mesh_options(file.string(), options);
   const LoadedMesh visual = load_mesh(file, {options.scale});
+  const fs::path collision_file = options.collision_file.empty() ? file : fs::path(options.collision_file);
+  return object_from_meshes(file.stem().string(), visual,
+                            collision_file == file ? visual : load_mesh(collision_file, {options.scale}), options);
+}
+
+}  // namespace
+
+ObjectModel object_from_meshes(const std::string& name, const LoadedMesh& visual, const LoadedMesh& collision,
+                               const ObjectLoadOptions& options) {
+  check_mesh_options(visual.source, options);
+  ObjectModel object;
+  object.name = name;
+  object.source = visual.source;
+  object.mass = options.mass;
   object.visual = visual.merged();
+  object.check_size();
   object.degenerate_triangles = visual.degenerate_triangles;
   if (object.visual.is_closed() && std::abs(object.visual.signed_volume()) > 0.0) {
     if (object.visual.signed_volume() < 0.0) {
@@ -125,8 +148,12 @@ ObjectModel load_object_mesh(const fs::path& file, const ObjectLoadOptions& opti
   }
   if (options.mass == 0.0) {
     const bool closed = object.visual.is_closed() && object.visual.signed_volume() > 0.0;
-    const double volume = closed ? object.visual.signed_volume() : convex_hull(object.visual.vertices).signed_volume();
-    QDGRASP_THROW_UNLESS(std::isfinite(volume) && volume > 0.0, file.string(),
+    double volume = 0.0;
+    try {
+      volume = closed ? object.visual.signed_volume() : convex_hull(object.visual.vertices).signed_volume();
+    } catch (const Error&) {  // a flat or degenerate point set has no hull, hence no volume
+    }
+    QDGRASP_THROW_UNLESS(std::isfinite(volume) && volume > 0.0, object.source,
                          ": no mass given and the mesh encloses no volume to take one from its density");
     object.mass = options.density * volume;
     std::ostringstream why;
@@ -134,14 +161,11 @@ ObjectModel load_object_mesh(const fs::path& file, const ObjectLoadOptions& opti
         << (closed ? "mesh's" : "convex hull's") << " volume of " << volume << " m^3";
     object.warnings.push_back(why.str());
   }
-  const fs::path collision_file = options.collision_file.empty() ? file : fs::path(options.collision_file);
-  set_collision(object, load_mesh(collision_file, {options.scale}));
+  set_collision(object, collision);
   move_to_com(object);
   object.validate();
   return object;
 }
-
-}  // namespace
 
 ObjectModel load_object(const std::string& path, const ObjectLoadOptions& options) {
   if (path.rfind("builtin:", 0) == 0) return builtin_object(path.substr(8));

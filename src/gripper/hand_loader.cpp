@@ -7,6 +7,7 @@
 #include <cctype>
 #include <filesystem>
 #include <functional>
+#include <set>
 
 #include <cmath>
 #include "../detail/urdf_mesh.hpp"
@@ -83,8 +84,9 @@ JointType to_joint_type(const urdf::Joint& joint, const fs::path& urdf_file) {
               "' has a type qdgrasp does not support (floating or planar)");
 }
 
-void read_inertial(const urdf::Link& link, Link& out) {
+void read_inertial(const urdf::Link& link, Link& out, const fs::path& file) {
   if (!link.inertial) return;
+  detail::check_urdf_inertial(*link.inertial, file, link.name);
   out.has_inertial = true;
   out.mass = link.inertial->mass;
   out.inertial_origin = to_isometry(link.inertial->origin);
@@ -136,6 +138,16 @@ Joint to_joint(const urdf::Joint& source, const fs::path& file) {
     joint.axis = axis.normalized();
   }
   if (source.limits) {
+    // lower > upper is allowed: pybullet then puts no limit on the joint, and the seed's
+    // Allegro, Barrett, Shadow and Robotiq URDFs write the closed value in lower on purpose
+    // (seed protocol 2); the back-ends follow that rule.
+    const std::pair<const char*, double> limits[] = {{"lower", source.limits->lower}, {"upper", source.limits->upper},
+                                                     {"effort", source.limits->effort},
+                                                     {"velocity", source.limits->velocity}};
+    for (const auto& [name, value] : limits) {
+      QDGRASP_THROW_UNLESS(std::isfinite(value), file.string(), ": joint '", source.name, "' <limit ", name,
+                           "> must be finite, got ", value);
+    }
     joint.lower = source.limits->lower;
     joint.upper = source.limits->upper;
     joint.effort = source.limits->effort;
@@ -170,12 +182,19 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
   HandModel hand;
   hand.name = model->getName();
   hand.source = file.string();
-  // Depth-first from the base: parents before children; joint k leads to link k + 1.
+  // Depth-first from the base: parents before children; joint k leads to link k + 1. urdfdom
+  // keeps one parent per link (a second joint naming the same child is taken silently) and
+  // accepts a loop of links cut off from the root, so a link reached twice is refused here,
+  // before the walk would go round a loop for ever.
+  std::set<std::string> reached;
   const std::function<void(const urdf::Link&, int)> visit = [&](const urdf::Link& link, int parent_joint) {
+    QDGRASP_THROW_UNLESS(reached.insert(link.name).second, file.string(), ": link '", link.name,
+                         "' is reached twice from base_link '", base_name,
+                         "': it is the child of two joints, or the joints form a loop (a URDF is a tree)");
     Link out;
     out.name = link.name;
     out.parent_joint = parent_joint;
-    read_inertial(link, out);
+    read_inertial(link, out, file);
     for (const auto& c : link.collision_array) {
       out.collision.push_back(to_shape(c->geometry, c->origin, file, "link '" + link.name + "' <collision>"));
     }
@@ -192,6 +211,11 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
       const int joint_index = static_cast<int>(hand.joints.size());
       hand.joints.push_back(joint);
       const urdf::LinkConstSharedPtr child = model->getLink(child_joint->child_link_name);
+      QDGRASP_THROW_UNLESS(child != nullptr, file.string(), ": joint '", child_joint->name, "' has no child link '",
+                           child_joint->child_link_name, "'");
+      QDGRASP_THROW_UNLESS(child_joint->child_link_name == child->name && child->parent_joint == child_joint,
+                           file.string(), ": link '", child->name, "' is the child of two joints ('",
+                           child_joint->name, "' and '", child->parent_joint ? child->parent_joint->name : "", "')");
       hand.joints[static_cast<std::size_t>(joint_index)].child_link = static_cast<int>(hand.links.size());
       visit(*child, joint_index);
     }
@@ -216,12 +240,15 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
     }
   }
   // The mount chain: from the base up to the URDF root, stored root first.
+  std::set<std::string> above{base_name};
   for (urdf::LinkConstSharedPtr link = base; link->getParent() != nullptr; link = link->getParent()) {
+    QDGRASP_THROW_UNLESS(above.insert(link->getParent()->name).second, file.string(), ": the links above base_link '", base_name, "' form a loop at '",
+                         link->getParent()->name, "' (a URDF is a tree)");
     QDGRASP_THROW_UNLESS(link->parent_joint != nullptr, file.string(), ": link '", link->name, "' has no parent joint");
     hand.mount_joints.insert(hand.mount_joints.begin(), to_joint(*link->parent_joint, file));
     Link parent;
     parent.name = link->getParent()->name;
-    read_inertial(*link->getParent(), parent);
+    read_inertial(*link->getParent(), parent, file);
     hand.mount_links.insert(hand.mount_links.begin(), std::move(parent));
   }
   for (std::size_t k = 0; k < hand.mount_joints.size(); ++k) {

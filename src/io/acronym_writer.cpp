@@ -1,5 +1,6 @@
 // ACRONYM-compatible HDF5 writer (include/qdgrasp/io/acronym.hpp), HDF5 C++ API.
 #include "qdgrasp/io/acronym.hpp"
+#include "qdgrasp/io/atomic_write.hpp"
 
 #include <H5Cpp.h>
 #include <unistd.h>
@@ -61,6 +62,36 @@ void write_array(H5::Group& group, const std::string& name, const std::vector<hs
   props.setDeflate(kGzipLevel);
   H5::DataSet ds = group.createDataSet(name, type, H5::DataSpace(int(dims.size()), dims.data(), max.data()), props);
   if (!data.empty()) ds.write(data.data(), type);
+  // The chunks are compressed when the dataset closes: closed here, where an error throws, not
+  // in the destructor, which only prints.
+  ds.close();
+}
+
+/// A new HDF5 file built in memory (the core driver, no backing store) and written out whole by
+/// finish_h5. libhdf5 writing to disk itself handles a full disk badly: a failed close in a
+/// destructor only prints, the default "weak" close then returns success on a truncated file,
+/// and the library crashes at exit on the object it could not close. In memory nothing fails
+/// for want of space, and the one write to disk is write_file_atomically's, whose errors are
+/// plain and leave the previous file in place.
+H5::H5File create_h5(const std::filesystem::path& file) {
+  H5::FileAccPropList access;
+  access.setCore(std::size_t(1) << 20, false);
+  return H5::H5File(file.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
+}
+
+/// The file's image, closed, then written to `file` through a rename.
+void finish_h5(H5::H5File& h5, const std::filesystem::path& file) {
+  const hid_t id = h5.getId();
+  // Objects still open (groups) keep dirty metadata in the cache until flushed.
+  if (H5Fflush(id, H5F_SCOPE_GLOBAL) < 0) throw H5::FileIException("H5Fflush", "cannot flush the file's image");
+  const ssize_t size = H5Fget_file_image(id, nullptr, 0);
+  if (size < 0) throw H5::FileIException("H5Fget_file_image", "cannot take the file's image");
+  std::string image(std::size_t(size), '\0');
+  if (H5Fget_file_image(id, image.data(), image.size()) != size) {
+    throw H5::FileIException("H5Fget_file_image", "cannot take the file's image");
+  }
+  h5.close();
+  write_file_atomically(file, image);
 }
 
 void write_vector(H5::Group& group, const std::string& name, const Eigen::VectorXd& v) {
@@ -306,8 +337,6 @@ Hdf5Contents read_hdf5(const std::filesystem::path& file) {
 void merge_acronym(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs,
                    const std::vector<std::string>& names, const std::string& object_file) {
   QDGRASP_THROW_UNLESS(!inputs.empty() && inputs.size() == names.size(), out.string(), ": merge needs inputs, one name each");
-  // Per process: two processes merging one dataset at once never write one temporary file.
-  const std::filesystem::path tmp = out.string() + ".tmp." + std::to_string(::getpid());
   try {
     H5::Exception::dontPrint();
     std::vector<H5::H5File> in;
@@ -325,7 +354,7 @@ void merge_acronym(const std::filesystem::path& out, const std::vector<std::file
     hsize_t total = 0;
     for (const hsize_t r : rows) total += r;
 
-    H5::H5File h5(tmp.string(), H5F_ACC_TRUNC);
+    H5::H5File h5 = create_h5(out);
     H5::Group grasps = h5.createGroup("grasps");
     for (const auto& path : datasets) {
       H5::Group parent = group_at(grasps, path);
@@ -403,26 +432,18 @@ void merge_acronym(const std::filesystem::path& out, const std::vector<std::file
     }
     attribute(h5, "merged", "qdgrasp dataset: " + std::to_string(in.size()) + " runs in one file, /sources names "
                             "them and /grasps/qd/source gives each grasp's");
-    h5.close();
+    // Through a temporary file named by the process: two processes merging one dataset at once
+    // never write one temporary file.
+    finish_h5(h5, out);
   } catch (const H5::Exception& e) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
     throw Error(out.string() + ": HDF5 error in " + e.getFuncName() + ": " + e.getDetailMsg());
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, out, ec);
-  QDGRASP_THROW_UNLESS(!ec, out.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
 }
 
 void write_acronym(const std::filesystem::path& file, std::span<const pipeline::GraspRecord> records,
                    const gripper::Gripper& gripper, const geometry::ObjectModel& object, const AcronymInfo& info) {
   QDGRASP_THROW_UNLESS(!std::filesystem::path(info.object_file).is_absolute(), file.string(),
                        ": /object/file must be relative to a mesh root, got '", info.object_file, "'");
-  const std::filesystem::path tmp = file.string() + ".tmp";
   const Eigen::Matrix3d to_export = export_rotation(gripper);
   std::vector<std::string> joint_names;
   for (const auto& j : gripper.hand.joints) {
@@ -455,7 +476,7 @@ void write_acronym(const std::filesystem::path& file, std::span<const pipeline::
   }
   try {
     H5::Exception::dontPrint();
-    H5::H5File h5(tmp.string(), H5F_ACC_TRUNC);
+    H5::H5File h5 = create_h5(file);
     H5::Group grasps = h5.createGroup("grasps");
     write_array(grasps, "transforms", {n, 4, 4}, transforms, H5::PredType::NATIVE_DOUBLE);
     H5::Group qualities = grasps.createGroup("qualities");
@@ -510,15 +531,10 @@ void write_acronym(const std::filesystem::path& file, std::span<const pipeline::
     attribute(h5, "gripper_frame", export_frame_description(gripper));
     attribute(h5, "transforms_frame", "T_object<-gripper: the gripper frame in the object's mesh-file frame");
     attribute(h5, "config", info.config_text);
-    h5.close();
+    finish_h5(h5, file);
   } catch (const H5::Exception& e) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
     throw Error(file.string() + ": HDF5 error in " + e.getFuncName() + ": " + e.getDetailMsg());
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  QDGRASP_THROW_UNLESS(!ec, file.string(), ": cannot move ", tmp.string(), " into place: ", ec.message());
 }
 
 }  // namespace qdgrasp::io

@@ -127,29 +127,30 @@ EvaluationTableWriter::EvaluationTableWriter(const std::filesystem::path& file, 
                                              const geometry::ObjectModel& object, geometry::Frame frame,
                                              std::vector<eval::ShakeSpec> shakes, Eigen::Index genes)
     : file_(file), out_(file), hand_(hand), object_(object), frame_(frame), shakes_(std::move(shakes)), genes_(genes) {
-  QDGRASP_THROW_UNLESS(out_.good(), file_.string(), ": cannot write");
-  out_.precision(std::numeric_limits<double>::max_digits10);
+  std::ostream& header = out_.stream();
+  header.precision(std::numeric_limits<double>::max_digits10);
   const auto& d = hand_.description;
-  out_ << "id";
-  for (Eigen::Index g = 0; g < genes_; ++g) out_ << ",g" << g;
-  for (const char* c : kPoseColumns) out_ << ',' << c;
-  if (d.synergies.size() > 1) out_ << ",synergy";
-  for (const auto& j : d.gene_joints) out_ << ',' << init_column(j.name);
-  out_ << ",is_valid,invalid_reason,touched,is_success,is_robust,fitness";
-  for (const auto& s : shakes_) out_ << ",shake_" << mount_axis(s.mount_joint) << "_ok,shake_" << mount_axis(s.mount_joint) << "_blocks";
-  out_ << ",status,steps";
+  header << "id";
+  for (Eigen::Index g = 0; g < genes_; ++g) header << ",g" << g;
+  for (const char* c : kPoseColumns) header << ',' << c;
+  if (d.synergies.size() > 1) header << ",synergy";
+  for (const auto& j : d.gene_joints) header << ',' << init_column(j.name);
+  header << ",is_valid,invalid_reason,touched,is_success,is_robust,fitness";
+  for (const auto& s : shakes_) header << ",shake_" << mount_axis(s.mount_joint) << "_ok,shake_" << mount_axis(s.mount_joint) << "_blocks";
+  header << ",status,steps";
   for (const auto& j : hand_.hand.joints) {
-    if (j.movable()) out_ << ",q_" << j.name;
+    if (j.movable()) header << ",q_" << j.name;
   }
-  out_ << ",cpf_x,cpf_y,cpf_z,contact_x,contact_y,contact_z,normal_x,normal_y,normal_z,prior_nu,prior_d,prior_ksi,"
+  header << ",cpf_x,cpf_y,cpf_z,contact_x,contact_y,contact_z,normal_x,normal_y,normal_z,prior_nu,prior_d,prior_ksi,"
           "prior_omega,prior_tau,seconds\n";
+  out_.commit();
 }
 
 void EvaluationTableWriter::append(const EvaluationInput& in, const eval::EvaluationResult& r) {
   QDGRASP_THROW_UNLESS(in.genome.size() == genes_, file_.string(), ": row '", in.id, "' has ", in.genome.size(),
                        " genes, the table ", genes_);
   const auto& d = hand_.description;
-  std::ostream& out = out_;
+  std::ostream& out = out_.stream();
   const prior::Grasp* g = std::get_if<prior::Grasp>(&in.grasp);
   out << in.id;
   for (Eigen::Index k = 0; k < in.genome.size(); ++k) out << ',' << in.genome[k];
@@ -208,8 +209,7 @@ void EvaluationTableWriter::append(const EvaluationInput& in, const eval::Evalua
 }
 
 void EvaluationTableWriter::flush() {
-  out_.flush();
-  QDGRASP_THROW_UNLESS(out_.good(), file_.string(), ": write failed");
+  out_.commit();
 }
 
 void write_evaluation_table(const std::filesystem::path& file, const std::vector<EvaluationInput>& inputs,

@@ -72,7 +72,7 @@ void write_csv_row(std::ostream& out, const pipeline::GraspRecord& r, const geom
 
 /// The object's visual mesh in its mesh-file frame as OBJ: the mesh /object/file points to.
 void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
-  std::ofstream out(file);
+  std::ostringstream out;
   out.precision(9);
   const geometry::Vector3 offset = object.com_in_mesh;
   for (Eigen::Index i = 0; i < object.visual.vertices.cols(); ++i) {
@@ -83,7 +83,7 @@ void write_obj(const fs::path& file, const geometry::ObjectModel& object) {
     out << "f " << object.visual.triangles(0, t) + 1 << ' ' << object.visual.triangles(1, t) + 1 << ' '
         << object.visual.triangles(2, t) + 1 << '\n';
   }
-  QDGRASP_THROW_UNLESS(out.good(), file.string(), ": write failed");
+  write_file_atomically(file, out.str());
 }
 
 /// The stats.csv row of a generation. `previous`: the generation before (what this one bought:
@@ -209,7 +209,11 @@ RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOp
   const bool files = !dir.empty();
   QDGRASP_THROW_UNLESS(!files || !fs::exists(dir) || fs::is_directory(dir), dir.string(),
                        ": the run folder (--out) is a file, not a folder");
-  if (files) fs::create_directories(dir);
+  if (files) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    QDGRASP_THROW_UNLESS(!ec, dir.string(), ": cannot create the run folder (--out): ", ec.message());
+  }
   // One process writes a run folder at a time: a second run or a --resume while the first still
   // runs would interleave their checkpoints and files. Nothing is touched before this.
   std::optional<FileLock> lock;
@@ -259,16 +263,19 @@ RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOp
   if (!rc.reference.empty()) reference = read_reference(rc.reference);
   ReferenceSet found;
   std::vector<CurvePoint> curve;
-  // Rows are appended and flushed after every generation: an interrupted run keeps every grasp of
-  // the completed generations in files that parse.
-  std::ofstream grasps, stats;
+  // Rows are appended after every generation, a generation's rows whole or not at all: an
+  // interrupted run, or one stopped by a full disk, keeps every grasp of the completed
+  // generations in files that parse.
+  AppendFile grasps, stats;
   const std::vector<std::string> cross = h5info.cross_engines;
   if (files) {
-    grasps.open(dir / "grasps.csv");
-    stats.open(dir / "stats.csv");
-    grasps.precision(9);
-    write_csv_header(grasps, hand, Eigen::Index(search.prior().genome_size(hand)), cross);
-    stats << kStatsHeader;
+    grasps = AppendFile(dir / "grasps.csv");
+    stats = AppendFile(dir / "stats.csv");
+    grasps.stream().precision(9);
+    write_csv_header(grasps.stream(), hand, Eigen::Index(search.prior().genome_size(hand)), cross);
+    stats.stream() << kStatsHeader;
+    grasps.commit();
+    stats.commit();
   }
   pipeline::IterationStats previous;
   // Every evaluation of the run (record_evaluations), appended batch by batch as the search makes them.
@@ -312,8 +319,8 @@ RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOp
     const pipeline::IterationStats s = reported(measured);
     const auto io0 = std::chrono::steady_clock::now();
     if (files) {
-      for (const auto& r : records) write_csv_row(grasps, r, object, cross);
-      grasps.flush();
+      for (const auto& r : records) write_csv_row(grasps.stream(), r, object, cross);
+      grasps.commit();
     }
     // The HDF5 file is rewritten whole and renamed into place, on RewriteSchedule's terms (every
     // generation while small, then when it has grown by a quarter, and at the end), so its cost
@@ -337,10 +344,8 @@ RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOp
       curve.back().coverage = result.coverage->cvg();
     }
     if (files) {
-      write_stats_row(stats, s, previous, result.coverage, io_reported);
-      stats.flush();
-      QDGRASP_THROW_UNLESS(grasps.good() && stats.good(), (dir / "grasps.csv").string(), " or ",
-                           (dir / "stats.csv").string(), ": write failed (disk full?)");
+      write_stats_row(stats.stream(), s, previous, result.coverage, io_reported);
+      stats.commit();
     }
     previous = s;
     // The generation is complete once its files are written: only then does the checkpoint hold it.

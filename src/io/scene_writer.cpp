@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "qdgrasp/geometry/builtin_objects.hpp"
+#include "qdgrasp/io/atomic_write.hpp"
 
 namespace qdgrasp::io {
 
@@ -115,10 +116,13 @@ void write_scene(const std::filesystem::path& file, std::span<const pipeline::Gr
   if (!ext.empty()) ext.erase(0, 1);
   const std::string format = ext == "glb" ? "glb2" : ext == "gltf" ? "gltf2" : ext == "ply" ? "plyb" : ext == "stl" ? "stlb" : ext;
   Assimp::Exporter exporter;
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  QDGRASP_THROW_UNLESS(exporter.Export(&scene, format, tmp.string()) == AI_SUCCESS, file.string(),
-                       ": assimp cannot export '", format, "': ", exporter.GetErrorString());
-  std::filesystem::rename(tmp, file);
+  // To memory, then one checked write through a rename (a full disk is an error naming the
+  // file, and the previous scene stays).
+  const aiExportDataBlob* blob = exporter.ExportToBlob(&scene, format);
+  QDGRASP_THROW_UNLESS(blob != nullptr, file.string(), ": assimp cannot export '", format, "': ", exporter.GetErrorString());
+  QDGRASP_THROW_UNLESS(blob->next == nullptr, file.string(), ": the format '", format,
+                       "' needs several files; write .glb, .ply or .stl");
+  write_file_atomically(file, std::string_view(static_cast<const char*>(blob->data), blob->size));
 }
 
 }  // namespace qdgrasp::io

@@ -3,6 +3,7 @@
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
 #include <cmath>
+#include <sstream>
 
 namespace qdgrasp::pipeline {
 
@@ -13,7 +14,17 @@ BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::Ob
   BehaviourGrid g;
   g.lower = centre - Eigen::Vector3d::Constant(0.5 * side);
   g.upper = centre + Eigen::Vector3d::Constant(0.5 * side);
-  g.bins = std::max<std::size_t>(1, static_cast<std::size_t>(side / cell_size));
+  // The archive is dense (a slot per cell): its size is checked before it is asked for.
+  const double bins = side / cell_size;
+  if (!(std::isfinite(bins) && bins * bins * bins <= kMaxBehaviourCells)) {
+    std::ostringstream why;
+    why.precision(3);
+    why << object.source << ": the behaviour grid around the object (a cube of " << side << " m, cells of "
+        << cell_size << " m) would have " << bins * bins * bins << " cells, more than " << kMaxBehaviourCells
+        << " (a larger cell size, or an object in the wrong units?)";
+    throw Error(why.str());
+  }
+  g.bins = std::max<std::size_t>(1, static_cast<std::size_t>(bins));
   return g;
 }
 

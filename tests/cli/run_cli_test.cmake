@@ -276,14 +276,17 @@ if(NOT rc EQUAL 0 OR NOT listed MATCHES "builtin:parallel +usable" OR NOT listed
   message(FATAL_ERROR "qdgrasp list does not say which presets are usable:\n${listed}")
 endif()
 # A bare mesh (the run's own exported OBJ) takes --mass, or a mass from a density (the default
-# one said aloud); --units mm on a mesh in metres is warned about; --mass on a built-in model is
-# refused; the mass goes to config.yaml, which repeats the run.
-execute_process(COMMAND ${QDGRASP} evaluate --object ${WORK}/a/meshes/box.obj --units mm --pose 0 0 0.5 0 0 0 1
+# one said aloud); a mesh far smaller than the hand is warned about, one below 1 mm (--units mm
+# on a mesh in metres) refused; --mass on a built-in model is refused; the mass goes to
+# config.yaml, which repeats the run.
+execute_process(COMMAND ${QDGRASP} evaluate --object ${WORK}/a/meshes/box.obj --scale 0.05 --pose 0 0 0.5 0 0 0 1
                 RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
 if(NOT rc EQUAL 0 OR NOT stderr MATCHES "kg from a density of 500 kg/m\\^3.*default density"
    OR NOT stderr MATCHES "far smaller than the hand can hold")
-  message(FATAL_ERROR "a bare mesh without a mass, in the wrong units: exit ${rc}, no density notice or size warning:\n${stderr}")
+  message(FATAL_ERROR "a bare mesh without a mass, scaled down: exit ${rc}, no density notice or size warning:\n${stderr}")
 endif()
+expect_failure("box.obj: the object is .* m, smaller than 0.001 m on its longest side.*--units"
+               evaluate --object ${WORK}/a/meshes/box.obj --units mm --pose 0 0 0.5 0 0 0 1)
 expect_failure("object_mass: must be >= 0 \\(kg\\), got -1" run --object ${WORK}/a/meshes/box.obj --mass -1 --out ${WORK}/c)
 expect_failure("--density, --scale and --units apply to a bare mesh" run --object builtin:mug --units mm --out ${WORK}/c)
 expect_failure("apply to a bare mesh" run --object builtin:box --mass 0.2 --out ${WORK}/c)

@@ -19,7 +19,7 @@ export QDGRASP_READER_TIMEOUT=5
 prefixed() {  # prefixed BYTE FILE OUT
   { printf "\\x$(printf %02x "$1")"; cat "$2"; } > "$3"
 }
-for target in run_config tables mesh urdf hdf5; do
+for target in run_config tables mesh object urdf hdf5; do
   corpus=$build/fuzz_corpus/$target
   artifacts=$build/fuzz_artifacts/$target
   mkdir -p "$corpus" "$artifacts"

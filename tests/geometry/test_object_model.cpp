@@ -146,3 +146,64 @@ TEST_CASE("load_object: a bare mesh without a mass takes one from its density, a
   options.mass = 0.3;
   CHECK(load_object((dir.path / "box.obj").string(), options).mass == 0.3);
 }
+
+TEST_CASE("load_object: extreme meshes are refused naming the file and the size (issue 18)",
+          "[geometry][object][hostile]") {
+  ScratchDir dir("extreme");
+  ObjectLoadOptions options;
+  options.mass = 0.1;
+  const auto load = [&](const std::string& name, const TriangleMesh& mesh, const ObjectLoadOptions& o) {
+    return load_object(dir.write(name, to_obj({mesh})).string(), o);
+  };
+  const TriangleMesh box = shapes::box(Vector3(0.025, 0.025, 0.04));
+  const auto moved = [&](const Vector3& by, double scale = 1.0) {
+    TriangleMesh m = box;
+    m.vertices *= scale;
+    m.vertices.colwise() += by;
+    return m;
+  };
+  // Far from the file's origin: assimp's 32-bit floats put a 5 cm box on a 6 cm lattice at 10^6.
+  CHECK_THROWS_WITH(load("far.obj", moved(Vector3(1e6, 0, 0)), options),
+                    Catch::Contains("far.obj: the mesh is 0.0") && Catch::Contains("from the file's origin") &&
+                        Catch::Contains("32-bit floats"));
+  // 50 m away is still read to 4 micrometres: accepted, and centred on its COM.
+  const ObjectModel fifty = load("fifty.obj", moved(Vector3(50, 0, 0)), options);
+  CHECK(fifty.com_in_mesh.x() == Approx(50.0).epsilon(1e-6));
+  CHECK(fifty.visual.is_closed());
+  // Wrong units and absurd coordinates: beyond 10 m or below 1 mm on the longest side.
+  CHECK_THROWS_WITH(load("mm.obj", moved(Vector3::Zero(), 1000.0), options),
+                    Catch::Contains("mm.obj: the object is 50 x 50 x 80 m, larger than 10 m") && Catch::Contains("--units mm"));
+  CHECK_THROWS_WITH(load("huge.obj", moved(Vector3::Zero(), 1e30), options),
+                    Catch::Contains("huge.obj: the object is") && Catch::Contains("larger than 10 m"));
+  CHECK_THROWS_WITH(load("tiny.obj", moved(Vector3::Zero(), 1e-5), options),
+                    Catch::Contains("tiny.obj: the object is") && Catch::Contains("smaller than 0.001 m"));
+  TriangleMesh one_far = box;  // a single stray vertex at 1e30 on an otherwise fine box
+  one_far.vertices.conservativeResize(3, one_far.vertices.cols() + 1);
+  one_far.vertices.col(one_far.vertices.cols() - 1) = Vector3(1e30, 0, 0);
+  one_far.triangles.conservativeResize(3, one_far.triangles.cols() + 1);
+  one_far.triangles.col(one_far.triangles.cols() - 1) = Eigen::Vector3i(0, 1, int(one_far.vertices.cols() - 1));
+  CHECK_THROWS_WITH(load("stray.obj", one_far, options), Catch::Contains("stray.obj: the object is 1"));
+  // Degenerate: collinear triangles only; a flat square without a mass (no volume for a density).
+  const auto collinear = dir.write("line.obj", "v 0 0 0\nv 0.05 0 0\nv 0.1 0 0\nv 0.02 0 0\nf 1 2 3\nf 1 3 4\n");
+  CHECK_THROWS_WITH(load_object(collinear.string(), options),
+                    Catch::Contains("line.obj: mesh has no triangles (2 degenerate ones dropped"));
+  const auto flat = dir.write("flat.obj", "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nf 1 2 3\nf 1 3 4\n");
+  ObjectLoadOptions by_density;
+  by_density.density = 500.0;
+  CHECK_THROWS_WITH(load_object(flat.string(), by_density),
+                    Catch::Contains("flat.obj: no mass given and the mesh encloses no volume"));
+  // ... but with a mass a flat sheet is an object (open, COM at the box centre, said).
+  const ObjectModel sheet = load_object(flat.string(), options);
+  CHECK(!sheet.warnings.empty());
+  // Non-manifold: two boxes sharing an edge are one object, decomposed into convex parts.
+  TriangleMesh pair = box;
+  pair.append(moved(Vector3(0.05, 0.05, 0.0)));
+  const ObjectModel two = load("pair.obj", pair, options);
+  CHECK(two.collision_parts.size() >= 2);
+  // Negative inertia in an object URDF.
+  dir.write("box.obj", to_obj({box}));
+  std::string urdf = object_urdf("box.obj", "box.obj", "0.1");
+  urdf.replace(urdf.find("ixx=\"1\""), 7, "ixx=\"-1\"");
+  CHECK_THROWS_WITH(load_object(dir.write("neg.urdf", urdf).string()),
+                    Catch::Contains("neg.urdf: link '_box' <inertial><inertia ixx> must be >= 0, got -1"));
+}

@@ -138,3 +138,57 @@ TEST_CASE("load_hand_urdf: bad input names the file, the element and the value",
     <sphere radius="0"/></geometry></collision></link></robot>)");
   CHECK_THROWS_AS(load_hand_urdf(zero_sphere.string()), qdgrasp::Error);
 }
+
+TEST_CASE("load_hand_urdf: a URDF that is not a tree, or whose inertia or limits are broken (issue 18)",
+          "[gripper][urdf][hostile]") {
+  ScratchDir dir("hand_tree");
+  const std::string arm = kArm;
+  const auto with = [&](const std::string& name, const std::string& extra) {
+    std::string text = arm;
+    text.insert(text.rfind("</robot>"), extra);
+    return dir.write(name + ".urdf", text).string();
+  };
+  const auto from = [](const std::string& base) {
+    HandLoadOptions options;
+    options.base_link = base;
+    return options;
+  };
+  // A loop cut off from the root (urdfdom accepts it): the walk from a link on it must end.
+  const std::string cycle = with("cycle", R"(<link name="p"/><link name="q"/>
+    <joint name="pq" type="fixed"><parent link="p"/><child link="q"/></joint>
+    <joint name="qp" type="fixed"><parent link="q"/><child link="p"/></joint>)");
+  CHECK_THROWS_WITH(load_hand_urdf(cycle, from("p")),
+                    Catch::Contains("cycle.urdf: link 'p' is reached twice") && Catch::Contains("form a loop"));
+  // The same loop above the base: the mount chain would go round it.
+  const std::string above = with("above", R"(<link name="p"/><link name="q"/><link name="hand"/>
+    <joint name="pq" type="fixed"><parent link="p"/><child link="q"/></joint>
+    <joint name="qp" type="fixed"><parent link="q"/><child link="p"/></joint>
+    <joint name="ph" type="fixed"><parent link="p"/><child link="hand"/></joint>)");
+  CHECK_THROWS_WITH(load_hand_urdf(above, from("hand")),
+                    Catch::Contains("above.urdf: the links above base_link 'hand' form a loop"));
+  // A link that is the child of two joints (urdfdom keeps the last one silently).
+  const std::string two = with("two", R"(<joint name="again" type="fixed"><parent link="b"/><child link="a"/></joint>)");
+  CHECK_THROWS_WITH(load_hand_urdf(two), Catch::Contains("two.urdf: link 'a' is the child of two joints"));
+  // A parent that does not exist, and a loop through the root: urdfdom's own errors.
+  const std::string orphan = with("orphan", R"(<link name="z"/><joint name="jz" type="fixed"><parent link="nowhere"/><child link="z"/></joint>)");
+  CHECK_THROWS_WITH(load_hand_urdf(orphan), Catch::Contains("orphan.urdf: URDF parse error"));
+  const std::string rooted = with("rooted", R"(<joint name="back" type="fixed"><parent link="tip"/><child link="world"/></joint>)");
+  CHECK_THROWS_WITH(load_hand_urdf(rooted), Catch::Contains("rooted.urdf: URDF parse error"));
+  // Inertia: negative moments and masses are no body; zeros (vendor placeholders) are kept, as
+  // pybullet takes the inertia from the collision shape (seed protocol 2).
+  const auto inertial = [&](const std::string& name, const std::string& element) {
+    return with(name, "<link name=\"w\">" + element + "</link><joint name=\"jw\" type=\"fixed\"><parent link=\"tip\"/><child link=\"w\"/></joint>");
+  };
+  CHECK_THROWS_WITH(load_hand_urdf(inertial("neg_ixx", R"(<inertial><mass value="0.1"/><inertia ixx="-1" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial>)")),
+                    Catch::Contains("neg_ixx.urdf: link 'w' <inertial><inertia ixx> must be >= 0, got -1"));
+  CHECK_THROWS_WITH(load_hand_urdf(inertial("neg_mass", R"(<inertial><mass value="-0.1"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>)")),
+                    Catch::Contains("neg_mass.urdf: link 'w' <inertial><mass value> must be >= 0, got -0.1"));
+  const HandModel zeros = load_hand_urdf(inertial("zeros", R"(<inertial><mass value="0.1"/><inertia ixx="0" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/></inertial>)"));
+  CHECK(zeros.links.back().mass == 0.1);
+  // lower > upper is pybullet's "no limit" (the seed's Allegro, Barrett, Shadow and Robotiq URDFs
+  // rely on it): kept as written (kArm's jt has lower 0.05 > upper 0).
+  const HandModel full = load_hand_urdf(dir.write("arm.urdf", arm).string());
+  const Joint& jt = full.joints[static_cast<std::size_t>(full.joint_index("jt"))];
+  CHECK(jt.lower == 0.05);
+  CHECK(jt.upper == 0.0);
+}

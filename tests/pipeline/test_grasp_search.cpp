@@ -463,3 +463,14 @@ TEST_CASE("direction_bin: 54 bins of near-equal solid angle, and successes count
   CHECK(last.success_poses >= last.success_cells);
   CHECK(last.success_poses <= last.successes);
 }
+
+TEST_CASE("The behaviour grid refuses an archive beyond 10^8 cells, naming the object (issue 18)", "[pipeline][hostile]") {
+  const Fixture f;
+  geometry::ObjectModel big = *f.object;
+  big.source = "big.obj";
+  big.visual.vertices *= 6.0 / big.visual.bounds().extent().maxCoeff();  // 6 m: an object validate() accepts
+  CHECK_NOTHROW(big.check_size());
+  CHECK_THROWS_WITH(pipeline::behaviour_grid(*f.hand, big, 0.01),
+                    Catch::Contains("big.obj: the behaviour grid around the object") && Catch::Contains("more than 1e+08"));
+  CHECK(pipeline::behaviour_grid(*f.hand, big, 0.05).bins == std::size_t(prior::RawPrior::search_cube_side(*f.hand, big) / 0.05));
+}

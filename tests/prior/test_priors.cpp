@@ -339,3 +339,15 @@ TEST_CASE("Mixture prior: the mixture decodes the closing genes after its longes
   CHECK(grasp.synergy == int(allegro.description.synergies.size()) - 1);
   CHECK(grasp.initial_joints.empty());
 }
+
+TEST_CASE("The seed's S_c count is bounded: a mesh frame far from the object is an error (issue 18)", "[prior][hostile]") {
+  geometry::ObjectModel far = *object("mug");
+  far.source = "far_origin.obj";
+  far.com_in_mesh = Vector3(900.0, 0.0, 0.0);  // the seed's count: 10,000 x ~1,270 m of corners
+  const auto shared = std::make_shared<const geometry::ObjectModel>(far);
+  CHECK_THROWS_WITH(PriorScene(shared, 2), Catch::Contains("far_origin.obj: the contact-sample rule") &&
+                                               Catch::Contains("finder_box: object"));
+  PriorSceneOptions com;
+  com.finder_box = FinderBox::Object;
+  CHECK(PriorScene(shared, 2, com).contacts().size() == geometry::default_sample_count(far.visual));
+}

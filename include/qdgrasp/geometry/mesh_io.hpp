@@ -37,4 +37,9 @@ struct LoadedMesh {
 /// qdgrasp::IsolatedFailure when the reader ran past its time limit or crashed.
 [[nodiscard]] LoadedMesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options = {});
 
+/// One part from arrays already in memory (a caller's own reader, a generated shape), checked
+/// and cleaned as a file's part is: indices in range and vertices finite (else qdgrasp::Error
+/// naming `source`), bit-identical vertices welded, degenerate triangles dropped and counted.
+[[nodiscard]] LoadedMesh mesh_from_arrays(std::string source, Eigen::Matrix3Xd vertices, Eigen::Matrix3Xi triangles);
+
 }  // namespace qdgrasp::geometry

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "qdgrasp/geometry/mesh_io.hpp"
 #include "qdgrasp/geometry/triangle_mesh.hpp"
 
 namespace qdgrasp::geometry {
@@ -87,7 +88,25 @@ struct ObjectModel {
     }
     QDGRASP_THROW_UNLESS(std::isfinite(mass) && mass > 0.0, source, ": mass must be > 0, got ", mass);
     QDGRASP_THROW_UNLESS(com_in_mesh.allFinite(), source, ": centre of mass is not finite");
+    check_size();
   }
+
+  /// Throws naming the source when the visual mesh is no object a hand can hold. Beyond these
+  /// sizes the numbers are wrong units, not an object (a 5 cm mug in millimetres is 50 m), and
+  /// the search's sizes follow from the object's: the 1 cm behaviour grid, the contact samples
+  /// (10,000 per metre of box diagonal). The loaders check it as soon as the mesh is read.
+  void check_size() const {
+    const Vector3 size = visual.bounds().extent();
+    QDGRASP_THROW_UNLESS(size.maxCoeff() <= kMaxObjectSize, source, ": the object is ", size.x(), " x ", size.y(), " x ",
+                         size.z(), " m, larger than ", kMaxObjectSize,
+                         " m on a side (a mesh in millimetres or centimetres? --units mm, or --scale)");
+    QDGRASP_THROW_UNLESS(size.maxCoeff() >= kMinObjectSize, source, ": the object is ", size.x(), " x ", size.y(),
+                         " x ", size.z(), " m, smaller than ", kMinObjectSize,
+                         " m on its longest side (a mesh scaled down twice? check --scale / --units)");
+  }
+  /// The sizes validate() accepts (metres, longest side of the visual mesh).
+  static constexpr double kMaxObjectSize = 10.0;
+  static constexpr double kMinObjectSize = 0.001;
 };
 
 /// Options for load_object.
@@ -110,5 +129,13 @@ struct ObjectLoadOptions {
 /// says which. Throws
 /// qdgrasp::Error naming the file, the field and the value on bad input.
 [[nodiscard]] ObjectModel load_object(const std::string& path, const ObjectLoadOptions& options = {});
+
+/// An object from meshes already in memory (mesh_from_arrays, or a caller's own reader): what
+/// load_object does with a bare mesh once its files are read (the size check, the centre of
+/// mass, a mass from `options.density`, the collision parts with HACD where a part is not
+/// convex, the COM frame). `options.scale` and `collision_file` are the loader's and unused
+/// here. Throws qdgrasp::Error naming `visual.source`.
+[[nodiscard]] ObjectModel object_from_meshes(const std::string& name, const LoadedMesh& visual,
+                                             const LoadedMesh& collision, const ObjectLoadOptions& options = {});
 
 }  // namespace qdgrasp::geometry

@@ -49,6 +49,72 @@ struct Aabb {
   [[nodiscard]] Aabb translated(const Vector3& offset) const noexcept { return {min + offset, max + offset}; }
 };
 
+/// Boxes over a point set (median splits, 8 points a leaf), for "is any point above this
+/// plane?" without visiting every point (TriangleMesh::is_convex).
+class PointBoxTree {
+ public:
+  explicit PointBoxTree(const Eigen::Matrix3Xd& points) : points_(points), order_(std::size_t(points.cols())) {
+    for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = Eigen::Index(i);
+    if (!order_.empty()) build(0, order_.size());
+  }
+
+  /// Whether some point p has n . p > threshold.
+  [[nodiscard]] bool any_above(const Vector3& n, double threshold) const {
+    if (nodes_.empty()) return false;
+    const Vector3 extent = n.cwiseAbs();
+    std::vector<std::size_t> stack{0};
+    while (!stack.empty()) {
+      const Node& node = nodes_[stack.back()];
+      stack.pop_back();
+      // The box's highest point along n; a relative slack keeps rounding from pruning a box
+      // whose point is above by less than the rounding of the bound itself.
+      const double centre = n.dot(node.centre), reach = extent.dot(node.half);
+      if (centre + reach + 1e-12 * (std::abs(centre) + reach) <= threshold) continue;
+      if (node.left == 0) {
+        for (std::size_t i = node.begin; i < node.end; ++i) {
+          if (n.dot(points_.col(order_[i])) > threshold) return true;
+        }
+        continue;
+      }
+      stack.push_back(node.left);
+      stack.push_back(node.right);
+    }
+    return false;
+  }
+
+ private:
+  struct Node {
+    Vector3 centre, half;
+    std::size_t begin = 0, end = 0;
+    std::size_t left = 0, right = 0;  // 0: a leaf (the root is no one's child)
+  };
+
+  std::size_t build(std::size_t begin, std::size_t end) {
+    Aabb box;
+    for (std::size_t i = begin; i < end; ++i) box.extend(points_.col(order_[i]));
+    const std::size_t index = nodes_.size();
+    nodes_.push_back({0.5 * (box.min + box.max), 0.5 * (box.max - box.min), begin, end, 0, 0});
+    if (end - begin > 8) {
+      Eigen::Index axis = 0;
+      (void)(box.max - box.min).maxCoeff(&axis);
+      const std::size_t mid = begin + (end - begin) / 2;
+      std::nth_element(order_.begin() + std::ptrdiff_t(begin), order_.begin() + std::ptrdiff_t(mid),
+                       order_.begin() + std::ptrdiff_t(end),
+                       [&](Eigen::Index a, Eigen::Index b) { return points_(axis, a) < points_(axis, b); });
+      const std::size_t left = build(begin, mid);
+      const std::size_t right = build(mid, end);
+      nodes_[index].left = left;
+      nodes_[index].right = right;
+    }
+    return index;
+  }
+
+  const Eigen::Matrix3Xd& points_;
+  std::vector<Eigen::Index> order_;
+  std::vector<Node> nodes_;
+};
+
+
 /// Squared distance from p to triangle (b, b + e0, b + e1) and the parameters (s, t) of the
 /// nearest point b + s e0 + t e1: Eberly's region algorithm ("Distance Between Point and
 /// Triangle in 3D", Geometric Tools), the one the seed uses for its normal lookup (protocol
@@ -254,14 +320,16 @@ struct TriangleMesh {
 
   /// True when no vertex lies more than `tolerance` outside the plane of any non-degenerate
   /// triangle (a closed convex hull passes; V-HACD parts violate by at most 0.3 micrometres).
+  /// Every plane is tested against the vertices through a tree of vertex boxes, which skips a
+  /// box lying wholly below the plane: the same answer as the double loop, in about
+  /// triangles x log(vertices) rather than triangles x vertices (seconds, not hours, for a
+  /// scanned mesh of 10^6 triangles).
   [[nodiscard]] bool is_convex(double tolerance = 1e-6) const {
+    const PointBoxTree tree(vertices);
     for (Eigen::Index t = 0; t < triangles.cols(); ++t) {
       const Vector3 n = triangle_normal(t);
       if (n.isZero()) continue;
-      const double offset = n.dot(corner(t, 0));
-      for (Eigen::Index v = 0; v < vertices.cols(); ++v) {
-        if (n.dot(vertices.col(v)) - offset > tolerance) return false;
-      }
+      if (tree.any_above(n, n.dot(corner(t, 0)) + tolerance)) return false;
     }
     return true;
   }

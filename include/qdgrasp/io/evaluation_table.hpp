@@ -19,11 +19,11 @@
 #pragma once
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "qdgrasp/eval/bullet_evaluator.hpp"
+#include "qdgrasp/io/atomic_write.hpp"
 
 namespace qdgrasp::io {
 
@@ -54,12 +54,13 @@ class EvaluationTableWriter {
                         const geometry::ObjectModel& object, geometry::Frame frame, std::vector<eval::ShakeSpec> shakes,
                         Eigen::Index genes);
   void append(const EvaluationInput& input, const eval::EvaluationResult& result);
-  /// Flushes to the file; throws naming it when a write failed.
+  /// Appends the rows since the last flush to the file; throws naming it when the write failed
+  /// (the file then ends with the rows of the last flush that succeeded).
   void flush();
 
  private:
   std::filesystem::path file_;
-  std::ofstream out_;
+  AppendFile out_;
   const gripper::Gripper& hand_;
   const geometry::ObjectModel& object_;
   geometry::Frame frame_;

@@ -176,6 +176,8 @@ struct BehaviourGrid {
   Eigen::Vector3d upper = Eigen::Vector3d::Zero();
   std::size_t bins = 1;
 };
+/// At most this many cells (bins^3): the archive keeps a slot per cell (16 bytes each).
+inline constexpr double kMaxBehaviourCells = 1e8;
 [[nodiscard]] BehaviourGrid behaviour_grid(const gripper::Gripper& gripper, const geometry::ObjectModel& object,
                                            double cell_size);
 

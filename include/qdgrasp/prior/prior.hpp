@@ -80,6 +80,8 @@ struct PriorSceneOptions {
 /// The object side of every prior.
 class PriorScene {
  public:
+  /// At most this many contact samples (S_c, 56 bytes each with its normal and index).
+  static constexpr double kMaxContactSamples = 1e7;
   /// S_c drawn from the object's visual mesh with the count rule of `options.finder_box`, from
   /// Rng::stream(seed, "contact-points"), or taken from options.contact_points.
   PriorScene(std::shared_ptr<const geometry::ObjectModel> object, std::uint64_t seed, PriorSceneOptions options = {})
@@ -96,9 +98,14 @@ class PriorScene {
       contacts_ = std::make_shared<const geometry::SurfaceSamples>(
           options_.contact_points, geometry::nearest_triangle_normals(options_.contact_points, object_->collision_parts));
     } else {
-      const std::size_t count =
-          seed_box ? std::size_t(10'000.0 * std::sqrt(seed_box_mesh.max.squaredNorm() + seed_box_mesh.min.squaredNorm()))
-                   : geometry::default_sample_count(object_->visual);
+      // The seed's count (protocol 3.3) grows with the mesh frame's distance from the object.
+      const double wanted = seed_box ? 10'000.0 * std::sqrt(seed_box_mesh.max.squaredNorm() + seed_box_mesh.min.squaredNorm())
+                                     : 10'000.0 * object_->visual.bounds().diagonal();
+      QDGRASP_THROW_UNLESS(wanted <= kMaxContactSamples, object_->source, ": the contact-sample rule (10,000 per metre of ",
+                           seed_box ? "the mesh frame's box corners, the seed's" : "box diagonal", ") asks for ", wanted,
+                           " samples, more than ", kMaxContactSamples,
+                           seed_box ? " (the mesh's origin is far from the object: finder_box: object, or move the origin)" : "");
+      const std::size_t count = seed_box ? std::size_t(wanted) : geometry::default_sample_count(object_->visual);
       Rng rng = Rng::stream(seed, "contact-points");
       geometry::SurfaceSamples drawn(object_->visual, std::max<std::size_t>(count, 1), rng);
       contacts_ = std::make_shared<const geometry::SurfaceSamples>(
