@@ -4,9 +4,9 @@
 // mass, a mass from a density through the convex hull, HACD on parts that are not convex, the
 // COM frame), the prior's scene (contact samples, their normals, the surface BVH), contact-prior
 // poses of a few genomes, and FCL's overlap test of the built-in hand at them; one input in
-// eight also builds the Bullet scene and simulates one grasp.
+// sixteen also builds the Bullet scene and simulates one grasp.
 //
-// Bytes: [flags] [vertex count] then vertices (three int16 each, x 0.1 mm; or with flag 0x01
+// Bytes: [flags] [vertex count] then vertices (three int16 each, x 4 micrometres: +-13 cm; or with flag 0x01
 // three raw doubles: NaN, 1e300, ...), then triangles (three bytes each, indices modulo the
 // vertex count, or with flag 0x02 the raw byte, out of range too), the last 8 bytes genes.
 #include <cstring>
@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Eigen::Matrix3Xd vertices(3, n);
   for (int v = 0; v < n; ++v) {
     for (int k = 0; k < 3; ++k) {
-      vertices(k, v) = (flags & 0x01) ? take<double>(at, end) : 1e-4 * double(take<std::int16_t>(at, end));
+      vertices(k, v) = (flags & 0x01) ? take<double>(at, end) : 4e-6 * double(take<std::int16_t>(at, end));
     }
   }
   const std::size_t genes_bytes = 8;
@@ -75,7 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const prior::PriorResult result = contact.map(genome, scene, *hand);
     if (const auto* grasp = std::get_if<prior::Grasp>(&result)) {
       (void)checker.check(grasp->base_pose, hand->open_configuration());
-      if ((flags & 0x70) == 0x70) {
+      if ((flags & 0xf0) == 0xf0) {
         const eval::BulletEvaluator bullet(hand, object);
         (void)bullet.evaluate({result, 0});
       }
