@@ -213,9 +213,10 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
       const urdf::LinkConstSharedPtr child = model->getLink(child_joint->child_link_name);
       QDGRASP_THROW_UNLESS(child != nullptr, file.string(), ": joint '", child_joint->name, "' has no child link '",
                            child_joint->child_link_name, "'");
-      QDGRASP_THROW_UNLESS(child_joint->child_link_name == child->name && child->parent_joint == child_joint,
-                           file.string(), ": link '", child->name, "' is the child of two joints ('",
-                           child_joint->name, "' and '", child->parent_joint ? child->parent_joint->name : "", "')");
+      // urdfdom gives a link the last joint that names it as its child: any other is a second parent.
+      QDGRASP_THROW_UNLESS(child->parent_joint == child_joint, file.string(), ": link '", child->name,
+                           "' is the child of two joints ('", child_joint->name, "' and '",
+                           child->parent_joint ? child->parent_joint->name : "", "')");
       hand.joints[static_cast<std::size_t>(joint_index)].child_link = static_cast<int>(hand.links.size());
       visit(*child, joint_index);
     }
@@ -242,8 +243,8 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
   // The mount chain: from the base up to the URDF root, stored root first.
   std::set<std::string> above{base_name};
   for (urdf::LinkConstSharedPtr link = base; link->getParent() != nullptr; link = link->getParent()) {
-    QDGRASP_THROW_UNLESS(above.insert(link->getParent()->name).second, file.string(), ": the links above base_link '", base_name, "' form a loop at '",
-                         link->getParent()->name, "' (a URDF is a tree)");
+    QDGRASP_THROW_UNLESS(above.insert(link->getParent()->name).second, file.string(), ": the links above base_link '",
+                         base_name, "' form a loop at '", link->getParent()->name, "' (a URDF is a tree)");
     QDGRASP_THROW_UNLESS(link->parent_joint != nullptr, file.string(), ": link '", link->name, "' has no parent joint");
     hand.mount_joints.insert(hand.mount_joints.begin(), to_joint(*link->parent_joint, file));
     Link parent;
