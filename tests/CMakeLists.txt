@@ -161,7 +161,7 @@ if(TARGET qdgrasp)
     add_test(NAME qdgrasp_run_faults
       COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_faults.py $<TARGET_FILE:qdgrasp>
               ${CMAKE_CURRENT_BINARY_DIR}/faults_work)
-    set_tests_properties(qdgrasp_run_faults PROPERTIES TIMEOUT 600)
+    set_tests_properties(qdgrasp_run_faults PROPERTIES TIMEOUT 1200)  # 86 s alone; a margin for a loaded machine
     # SIGKILL at random moments, then --resume: the same dataset as the run never interrupted.
     add_test(NAME qdgrasp_run_resume_after_kill
       COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.py $<TARGET_FILE:qdgrasp>

@@ -34,7 +34,7 @@ def run(out, *extra, limit=None, check=False):
     def pre():  # the program itself ignores SIGXFSZ (examples/qdgrasp/run.cpp); only the limit is set
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
     return subprocess.run([qdgrasp, "run", "--out", out, *COMMON, *extra], capture_output=True, text=True,
-                          preexec_fn=pre if limit else None, check=check, timeout=600)
+                          preexec_fn=pre if limit else None, check=check, timeout=1200)
 
 
 def valid_files(folder, what):
