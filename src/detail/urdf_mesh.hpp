@@ -32,6 +32,25 @@ struct UrdfMeshRef {
   return {file, scale};
 }
 
+/// Throws naming the URDF unless `text` is UTF-8 without NUL bytes. urdfdom parses with TinyXML
+/// 2.6, which skips a multi-byte character by its lead byte's length: a 0xff near the end of a
+/// file reads past the end of the buffer (found by tests/fuzz, fuzz_urdf). A URDF is XML, and XML
+/// is text in UTF-8 (or ASCII), so anything else is refused before it reaches the parser.
+inline void check_urdf_text(const std::string& text, const std::filesystem::path& urdf_file) {
+  std::size_t i = 0;
+  std::size_t line = 1;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const std::size_t length = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    bool ok = c != 0 && length != 0 && i + length <= text.size();
+    for (std::size_t k = 1; ok && k < length; ++k) ok = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+    QDGRASP_THROW_UNLESS(ok, urdf_file.string(), ": line ", line, ": byte ", i, " (0x", std::hex, unsigned(c), std::dec,
+                         ") is not text (a URDF is XML in UTF-8)");
+    if (c == '\n') ++line;
+    i += length;
+  }
+}
+
 /// Throws naming the URDF and the link when its <inertial> is broken: a mass that is negative or
 /// not finite, or an inertia tensor with a negative or non-finite moment. The tensor itself is
 /// not used (pybullet, and qdgrasp after it, takes a link's inertia from its collision shape:

@@ -80,6 +80,7 @@ void move_to_com(ObjectModel& object) {
 
 ObjectModel load_object_urdf(const fs::path& file) {
   const std::string text = read_text_file(file);
+  detail::check_urdf_text(text, file);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
   std::vector<urdf::LinkSharedPtr> links;

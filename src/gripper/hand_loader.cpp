@@ -167,6 +167,7 @@ Joint to_joint(const urdf::Joint& source, const fs::path& file) {
 HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& options) {
   const fs::path file(urdf_path);
   const std::string text = read_text_file(file);
+  detail::check_urdf_text(text, file);
   // urdfdom warns through console_bridge about things the simulation never reads (undefined
   // visual materials: 16 lines for the Barrett preset); its errors still print. The level is
   // process-wide, so it is restored for the code that links qdgrasp.

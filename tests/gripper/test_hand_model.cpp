@@ -185,6 +185,10 @@ TEST_CASE("load_hand_urdf: a URDF that is not a tree, or whose inertia or limits
                     Catch::Contains("neg_mass.urdf: link 'w' <inertial><mass value> must be >= 0, got -0.1"));
   const HandModel zeros = load_hand_urdf(inertial("zeros", R"(<inertial><mass value="0.1"/><inertia ixx="0" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/></inertial>)"));
   CHECK(zeros.links.back().mass == 0.1);
+  // Bytes that are not UTF-8 (TinyXML under urdfdom read past the end of the buffer on a 0xff
+  // near the end of the file: tests/fuzz/regressions/urdf).
+  const std::string bytes = with("bytes", "<link name=\"w\xff\xff\"/>");
+  CHECK_THROWS_WITH(load_hand_urdf(bytes), Catch::Contains("bytes.urdf: line ") && Catch::Contains("(0xff) is not text"));
   // lower > upper is pybullet's "no limit" (the seed's Allegro, Barrett, Shadow and Robotiq URDFs
   // rely on it): kept as written (kArm's jt has lower 0.05 > upper 0).
   const HandModel full = load_hand_urdf(dir.write("arm.urdf", arm).string());
