@@ -1,11 +1,16 @@
-// Private to the compiled components: resolving a URDF <mesh> element (shared by the object and
-// the hand loaders, so both accept and refuse the same things).
+// Private to the compiled components: reading a URDF and resolving its <mesh> elements (shared by
+// the object and the hand loaders, so both accept and refuse the same things).
 #pragma once
 
+#include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <utility>
 #include <string>
 
@@ -49,6 +54,74 @@ inline void check_urdf_text(const std::string& text, const std::filesystem::path
     if (c == '\n') ++line;
     i += length;
   }
+}
+
+/// Throws naming the URDF unless its joints make a forest: no link is the child of two joints and
+/// no chain of parents goes round. urdfdom accepts a loop cut off from the root (and keeps only
+/// the last of two parents), and its links hold their children by shared_ptr, so a loop is a
+/// reference cycle: a refused URDF leaked its links, also inside urdfdom when a loop through the
+/// root makes it fail (found by the sanitizer build). The joints are read here, with the TinyXML
+/// that urdfdom itself uses, before urdfdom builds anything; malformed XML and joints without a
+/// parent or child are left to urdfdom's own messages.
+inline void check_urdf_tree(const std::string& text, const std::filesystem::path& urdf_file) {
+  TiXmlDocument document;
+  document.Parse(text.c_str());
+  const TiXmlElement* robot = document.Error() ? nullptr : document.FirstChildElement("robot");
+  if (robot == nullptr) return;
+  struct Parent {
+    std::string joint, link;
+  };
+  std::map<std::string, Parent> parent_of;  // child link -> the joint naming it and that joint's parent
+  for (const TiXmlElement* joint = robot->FirstChildElement("joint"); joint != nullptr;
+       joint = joint->NextSiblingElement("joint")) {
+    const TiXmlElement* parent = joint->FirstChildElement("parent");
+    const TiXmlElement* child = joint->FirstChildElement("child");
+    const char* name = joint->Attribute("name");
+    const char* parent_link = parent ? parent->Attribute("link") : nullptr;
+    const char* child_link = child ? child->Attribute("link") : nullptr;
+    if (name == nullptr || parent_link == nullptr || child_link == nullptr) continue;
+    const auto [it, first] = parent_of.emplace(child_link, Parent{name, parent_link});
+    QDGRASP_THROW_UNLESS(first, urdf_file.string(), ": link '", child_link, "' is the child of two joints ('",
+                         it->second.joint, "' and '", name, "'; a URDF is a tree)");
+  }
+  // Each link has at most one parent, so following parents either ends at a root or enters a loop.
+  std::set<std::string> ends_at_root;
+  for (const auto& start : parent_of) {
+    std::set<std::string> chain;
+    for (std::string link = start.first; !ends_at_root.count(link);) {
+      QDGRASP_THROW_UNLESS(chain.insert(link).second, urdf_file.string(), ": the joints form a loop at link '", link,
+                           "' (joint '", parent_of.at(link).joint, "'; a URDF is a tree)");
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second.link;
+    }
+    ends_at_root.insert(chain.begin(), chain.end());
+  }
+}
+
+/// The URDF model of `text` read from `urdf_file`, after the checks above; throws naming the file
+/// when urdfdom refuses it (its own message is printed above ours).
+[[nodiscard]] inline urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& text,
+                                                              const std::filesystem::path& urdf_file) {
+  check_urdf_text(text, urdf_file);
+  check_urdf_tree(text, urdf_file);
+  // urdfdom warns through console_bridge about things the simulation never reads (undefined
+  // visual materials: 16 lines for the Barrett preset); its errors still print. The level is
+  // process-wide, so it is restored for the code that links qdgrasp.
+  struct QuietWarnings {
+    console_bridge::LogLevel level = console_bridge::getLogLevel();
+    QuietWarnings() { console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR); }
+    ~QuietWarnings() { console_bridge::setLogLevel(level); }
+    QuietWarnings(const QuietWarnings&) = delete;
+    QuietWarnings& operator=(const QuietWarnings&) = delete;
+  };
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    const QuietWarnings quiet;
+    model = urdf::parseURDF(text);
+  }
+  QDGRASP_THROW_UNLESS(model != nullptr, urdf_file.string(), ": URDF parse error (see the message above from urdfdom)");
+  return model;
 }
 
 /// Throws naming the URDF and the link when its <inertial> is broken: a mass that is negative or

@@ -1,7 +1,6 @@
 // Object loading: YCB-style object URDFs through urdfdom, or bare meshes plus a mass
 // (see include/qdgrasp/geometry/object_model.hpp).
 #include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <filesystem>
 #include <sstream>
@@ -80,9 +79,7 @@ void move_to_com(ObjectModel& object) {
 
 ObjectModel load_object_urdf(const fs::path& file) {
   const std::string text = read_text_file(file);
-  detail::check_urdf_text(text, file);
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
-  QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
+  const urdf::ModelInterfaceSharedPtr model = detail::parse_urdf(text, file);
   std::vector<urdf::LinkSharedPtr> links;
   model->getLinks(links);
   QDGRASP_THROW_UNLESS(links.size() == 1, file.string(), ": an object URDF must have exactly one link, got ",

@@ -1,13 +1,10 @@
 // Hand URDF loading through urdfdom (see include/qdgrasp/gripper/hand_model.hpp).
 #include <urdf_model/model.h>
-#include <console_bridge/console.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <functional>
-#include <set>
 
 #include <cmath>
 #include "../detail/urdf_mesh.hpp"
@@ -167,15 +164,7 @@ Joint to_joint(const urdf::Joint& source, const fs::path& file) {
 HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& options) {
   const fs::path file(urdf_path);
   const std::string text = read_text_file(file);
-  detail::check_urdf_text(text, file);
-  // urdfdom warns through console_bridge about things the simulation never reads (undefined
-  // visual materials: 16 lines for the Barrett preset); its errors still print. The level is
-  // process-wide, so it is restored for the code that links qdgrasp.
-  const console_bridge::LogLevel level = console_bridge::getLogLevel();
-  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
-  console_bridge::setLogLevel(level);
-  QDGRASP_THROW_UNLESS(model != nullptr, file.string(), ": URDF parse error (see the message above from urdfdom)");
+  const urdf::ModelInterfaceSharedPtr model = detail::parse_urdf(text, file);
   const std::string base_name = options.base_link.empty() ? model->getRoot()->name : options.base_link;
   const urdf::LinkConstSharedPtr base = model->getLink(base_name);
   QDGRASP_THROW_UNLESS(base != nullptr, file.string(), ": base_link '", base_name, "' is not a link of the URDF");
@@ -183,15 +172,9 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
   HandModel hand;
   hand.name = model->getName();
   hand.source = file.string();
-  // Depth-first from the base: parents before children; joint k leads to link k + 1. urdfdom
-  // keeps one parent per link (a second joint naming the same child is taken silently) and
-  // accepts a loop of links cut off from the root, so a link reached twice is refused here,
-  // before the walk would go round a loop for ever.
-  std::set<std::string> reached;
+  // Depth-first from the base: parents before children; joint k leads to link k + 1. The walk
+  // ends: parse_urdf refused loops and links with two parents.
   const std::function<void(const urdf::Link&, int)> visit = [&](const urdf::Link& link, int parent_joint) {
-    QDGRASP_THROW_UNLESS(reached.insert(link.name).second, file.string(), ": link '", link.name,
-                         "' is reached twice from base_link '", base_name,
-                         "': it is the child of two joints, or the joints form a loop (a URDF is a tree)");
     Link out;
     out.name = link.name;
     out.parent_joint = parent_joint;
@@ -214,10 +197,6 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
       const urdf::LinkConstSharedPtr child = model->getLink(child_joint->child_link_name);
       QDGRASP_THROW_UNLESS(child != nullptr, file.string(), ": joint '", child_joint->name, "' has no child link '",
                            child_joint->child_link_name, "'");
-      // urdfdom gives a link the last joint that names it as its child: any other is a second parent.
-      QDGRASP_THROW_UNLESS(child->parent_joint == child_joint, file.string(), ": link '", child->name,
-                           "' is the child of two joints ('", child_joint->name, "' and '",
-                           child->parent_joint ? child->parent_joint->name : "", "')");
       hand.joints[static_cast<std::size_t>(joint_index)].child_link = static_cast<int>(hand.links.size());
       visit(*child, joint_index);
     }
@@ -242,10 +221,7 @@ HandModel load_hand_urdf(const std::string& urdf_path, const HandLoadOptions& op
     }
   }
   // The mount chain: from the base up to the URDF root, stored root first.
-  std::set<std::string> above{base_name};
   for (urdf::LinkConstSharedPtr link = base; link->getParent() != nullptr; link = link->getParent()) {
-    QDGRASP_THROW_UNLESS(above.insert(link->getParent()->name).second, file.string(), ": the links above base_link '",
-                         base_name, "' form a loop at '", link->getParent()->name, "' (a URDF is a tree)");
     QDGRASP_THROW_UNLESS(link->parent_joint != nullptr, file.string(), ": link '", link->name, "' has no parent joint");
     hand.mount_joints.insert(hand.mount_joints.begin(), to_joint(*link->parent_joint, file));
     Link parent;

@@ -206,4 +206,11 @@ TEST_CASE("load_object: extreme meshes are refused naming the file and the size 
   urdf.replace(urdf.find("ixx=\"1\""), 7, "ixx=\"-1\"");
   CHECK_THROWS_WITH(load_object(dir.write("neg.urdf", urdf).string()),
                     Catch::Contains("neg.urdf: link '_box' <inertial><inertia ixx> must be >= 0, got -1"));
+  // Joints in a loop: refused before urdfdom, whose links would hold each other (a leak).
+  std::string loop = object_urdf("box.obj", "box.obj", "0.1");
+  loop.insert(loop.rfind("</robot>"), R"(<link name="p"/><link name="q"/>
+    <joint name="pq" type="fixed"><parent link="p"/><child link="q"/></joint>
+    <joint name="qp" type="fixed"><parent link="q"/><child link="p"/></joint>)");
+  CHECK_THROWS_WITH(load_object(dir.write("loop.urdf", loop).string()),
+                    Catch::Contains("loop.urdf: the joints form a loop at link 'p' (joint 'qp'"));
 }

@@ -153,27 +153,28 @@ TEST_CASE("load_hand_urdf: a URDF that is not a tree, or whose inertia or limits
     options.base_link = base;
     return options;
   };
-  // A loop cut off from the root (urdfdom accepts it): the walk from a link on it must end.
+  // A loop cut off from the root (urdfdom accepts it; its links would hold each other for ever).
   const std::string cycle = with("cycle", R"(<link name="p"/><link name="q"/>
     <joint name="pq" type="fixed"><parent link="p"/><child link="q"/></joint>
     <joint name="qp" type="fixed"><parent link="q"/><child link="p"/></joint>)");
   CHECK_THROWS_WITH(load_hand_urdf(cycle, from("p")),
-                    Catch::Contains("cycle.urdf: link 'p' is reached twice") && Catch::Contains("form a loop"));
-  // The same loop above the base: the mount chain would go round it.
+                    Catch::Contains("cycle.urdf: the joints form a loop at link 'p' (joint 'qp'"));
+  // The same loop above the base (the mount chain would go round it).
   const std::string above = with("above", R"(<link name="p"/><link name="q"/><link name="hand"/>
     <joint name="pq" type="fixed"><parent link="p"/><child link="q"/></joint>
     <joint name="qp" type="fixed"><parent link="q"/><child link="p"/></joint>
     <joint name="ph" type="fixed"><parent link="p"/><child link="hand"/></joint>)");
   CHECK_THROWS_WITH(load_hand_urdf(above, from("hand")),
-                    Catch::Contains("above.urdf: the links above base_link 'hand' form a loop"));
+                    Catch::Contains("above.urdf: the joints form a loop at link 'p'"));
   // A link that is the child of two joints (urdfdom keeps the last one silently).
   const std::string two = with("two", R"(<joint name="again" type="fixed"><parent link="b"/><child link="a"/></joint>)");
-  CHECK_THROWS_WITH(load_hand_urdf(two), Catch::Contains("two.urdf: link 'a' is the child of two joints"));
-  // A parent that does not exist, and a loop through the root: urdfdom's own errors.
+  CHECK_THROWS_WITH(load_hand_urdf(two), Catch::Contains("two.urdf: link 'a' is the child of two joints ('") && Catch::Contains("' and 'again'"));
+  // A parent that does not exist is urdfdom's error; a loop through the root is refused before
+  // urdfdom, which fails on it but leaks the loop's links.
   const std::string orphan = with("orphan", R"(<link name="z"/><joint name="jz" type="fixed"><parent link="nowhere"/><child link="z"/></joint>)");
   CHECK_THROWS_WITH(load_hand_urdf(orphan), Catch::Contains("orphan.urdf: URDF parse error"));
   const std::string rooted = with("rooted", R"(<joint name="back" type="fixed"><parent link="tip"/><child link="world"/></joint>)");
-  CHECK_THROWS_WITH(load_hand_urdf(rooted), Catch::Contains("rooted.urdf: URDF parse error"));
+  CHECK_THROWS_WITH(load_hand_urdf(rooted), Catch::Contains("rooted.urdf: the joints form a loop at link '"));
   // Inertia: negative moments and masses are no body; zeros (vendor placeholders) are kept, as
   // pybullet takes the inertia from the collision shape (seed protocol 2).
   const auto inertial = [&](const std::string& name, const std::string& element) {
