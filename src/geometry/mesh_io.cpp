@@ -6,10 +6,18 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
-#include <limits>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
+#include <sstream>
+#include <vector>
 
 #include "qdgrasp/common/isolated.hpp"
 
@@ -84,6 +92,110 @@ void collect(const aiScene& scene, const aiNode& node, const Eigen::Matrix4d& pa
   for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], world, scale, out, raw, depth + 1);
 }
 
+/// Throws naming the file and line unless an OFF file is one that assimp 5.2.5's OFF reader
+/// (Debian's) reads within its arrays. That reader trusts the header: a file with fewer vertex or
+/// face lines than it declares, a line longer than its 4,096-byte buffer, or a face of more than
+/// nine vertices (dropped silently) left faces unset or read past the buffer, a crash of the
+/// reader process (found by tests/fuzz, fuzz_mesh). The file is read as that reader reads it: the
+/// header as tokens ([ST][C][N][4][n]OFF, counts of vertices, faces and edges; comments allowed),
+/// then one vertex per line and one face per line ("k i_1 ... i_k"), empty lines skipped.
+void check_off_file(const std::string& name) {
+  std::ifstream in(name, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> lines;  // lines[i] is line i + 1
+  for (std::size_t at = 0; at <= text.size();) {
+    const std::size_t end = std::min(text.find_first_of("\r\n", at), text.size());
+    lines.push_back(text.substr(at, end - at));
+    at = end + 1;
+  }
+  const auto fail = [&](std::size_t line, const auto&... what) -> void {
+    throw Error(name + ": line " + std::to_string(line + 1) + ": " + (std::string(what) + ...) +
+                " (an OFF file: the header, then one vertex and one face per line)");
+  };
+  const auto tokens_of = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::istringstream words(line.substr(0, line.find('#')));
+    for (std::string w; words >> w;) out.push_back(w);
+    return out;
+  };
+  const auto whole = [](const std::string& token, unsigned long long& value) {
+    char* end = nullptr;
+    errno = 0;
+    value = std::strtoull(token.c_str(), &end, 10);
+    return !token.empty() && token[0] != '-' && errno == 0 && *end == '\0';
+  };
+  // The header: tokens up to the edge count, over as many lines as they take.
+  std::size_t line = 0;
+  std::vector<std::string> header;
+  bool keyword = false;
+  const std::size_t wanted_base = 3;  // vertices, faces, edges
+  std::size_t wanted = wanted_base;
+  for (; line < lines.size() && header.size() < wanted; ++line) {
+    for (std::string token : tokens_of(lines[line])) {
+      if (header.empty() && !keyword) {
+        std::size_t k = 0;
+        for (const char* flag : {"ST", "C", "N", "4", "n"}) {
+          if (token.compare(k, std::strlen(flag), flag) == 0) k += std::strlen(flag);
+        }
+        if (token.compare(k, 3, "OFF") == 0) {
+          keyword = true;
+          if (token.find('n') < k) wanted = wanted_base + 1;  // nOFF: the dimension comes first
+          token = token.substr(k + 3);
+          if (token.empty()) continue;
+        }
+      }
+      if (header.size() < wanted) header.push_back(token);
+    }
+  }
+  if (header.size() < wanted) fail(lines.size() - 1, "the header ends before the counts of vertices, faces and edges");
+  const std::size_t first = wanted - wanted_base;
+  unsigned long long vertices = 0, faces = 0, edges = 0;
+  if (!whole(header[first], vertices) || !whole(header[first + 1], faces) || !whole(header[first + 2], edges)) {
+    fail(line - 1, "the counts of vertices, faces and edges must be whole numbers, got '", header[first], " ",
+         header[first + 1], " ", header[first + 2], "'");
+  }
+  if (vertices == 0 || faces == 0 || vertices > 10'000'000 || faces > 10'000'000) {
+    fail(line - 1, "the counts of vertices and faces must be 1 to 10^7, got ", std::to_string(vertices), " and ",
+         std::to_string(faces));
+  }
+  // The body, line by line: comments and blank lines before it are skipped, as the reader does;
+  // within it only empty lines are (a comment there would be read as a vertex or a face).
+  while (line < lines.size() && tokens_of(lines[line]).empty()) ++line;
+  unsigned long long read_vertices = 0, read_faces = 0;
+  for (; line < lines.size() && read_faces < faces; ++line) {
+    if (lines[line].size() > 4000) fail(line, "a line of ", std::to_string(lines[line].size()), " bytes (at most 4,000)");
+    if (lines[line].empty()) continue;
+    const std::vector<std::string> t = tokens_of(lines[line]);
+    if (read_vertices < vertices) {
+      if (t.size() < 3) fail(line, "vertex ", std::to_string(read_vertices + 1), " needs three coordinates");
+      for (std::size_t c = 0; c < 3; ++c) {
+        char* end = nullptr;
+        (void)std::strtod(t[c].c_str(), &end);
+        if (*end != '\0') fail(line, "vertex ", std::to_string(read_vertices + 1), ": '", t[c], "' is no number");
+      }
+      ++read_vertices;
+      continue;
+    }
+    unsigned long long k = 0;
+    if (t.empty() || !whole(t[0], k) || k < 1 || k > 9) {
+      fail(line, "face ", std::to_string(read_faces + 1), " must start with its number of vertices, 1 to 9 (assimp's limit), got '",
+           t.empty() ? std::string() : t[0], "'");
+    }
+    if (t.size() < k + 1) fail(line, "face ", std::to_string(read_faces + 1), " names fewer than its ", std::to_string(k), " vertices");
+    for (std::size_t i = 1; i <= k; ++i) {
+      unsigned long long v = 0;
+      if (!whole(t[i], v) || v >= vertices) {
+        fail(line, "face ", std::to_string(read_faces + 1), ": vertex '", t[i], "' is not one of the ", std::to_string(vertices));
+      }
+    }
+    ++read_faces;
+  }
+  if (read_faces < faces) {
+    fail(lines.size() - 1, "the header declares ", std::to_string(vertices), " vertices and ", std::to_string(faces),
+         " faces; the file has ", std::to_string(read_vertices), " and ", std::to_string(read_faces));
+  }
+}
+
 /// The file through assimp, in this process.
 LoadedMesh read_with_assimp(const std::string& name, const MeshLoadOptions& options) {
   Assimp::Importer importer;
@@ -92,7 +204,30 @@ LoadedMesh read_with_assimp(const std::string& name, const MeshLoadOptions& opti
   // No aiProcess_FindDegenerates: its area test would also drop legitimately tiny triangles of
   // metre-scale meshes. Our weld + remove_degenerate_triangles drops exactly the repeated-vertex
   // and zero-area ones, and counts them.
-  const aiScene* scene = importer.ReadFile(name, aiProcess_Triangulate);
+  std::string extension = std::filesystem::path(name).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension == ".off") check_off_file(name);
+  const aiScene* scene = importer.ReadFile(name, 0);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw Error(name + ": cannot read mesh: " + importer.GetErrorString());
+  }
+  // Triangulate trusts each mesh's mPrimitiveTypes, which some of assimp's readers get wrong on
+  // malformed files (an OFF whose face lines are short says "polygons" of three or fewer
+  // vertices): Debian's assimp 5.2.5 then aborts on an assertion (found by tests/fuzz,
+  // fuzz_mesh). The types are recomputed from the faces themselves before the step runs; a
+  // well-formed file's are unchanged.
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    aiMesh* mesh = scene->mMeshes[m];  // the importer's own scene, const only in its interface
+    if (mesh == nullptr || mesh->mFaces == nullptr) continue;
+    unsigned types = 0;
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const unsigned n = mesh->mFaces[f].mNumIndices;
+      types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE : n == 3 ? aiPrimitiveType_TRIANGLE
+             : n > 3 ? aiPrimitiveType_POLYGON : 0u;
+    }
+    mesh->mPrimitiveTypes = types;
+  }
+  scene = importer.ApplyPostProcessing(aiProcess_Triangulate);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw Error(name + ": cannot read mesh: " + importer.GetErrorString());
   }

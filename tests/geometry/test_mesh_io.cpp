@@ -168,3 +168,37 @@ TEST_CASE("load_mesh: bad input names the file and the value", "[geometry][io]")
   CHECK_THROWS_WITH(load_mesh(ok, {Vector3(1, 0, 1)}), Catch::Contains("scale must be > 0") && Catch::Contains("(1, 0, 1)"));
   CHECK_THROWS_WITH(load_mesh(ok, {Vector3(1, -1, 1)}), Catch::Contains("parts.obj"));
 }
+
+TEST_CASE("load_mesh reads OFF, and refuses the OFF files that crash assimp 5.2.5's reader (issue 18)",
+          "[geometry][io][hostile]") {
+  ScratchDir dir("mesh_io");
+  const std::string vertices = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+  const std::string faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  // The header as ModelNet writes it (keyword and counts on one line), a comment, a blank line,
+  // a colour after a face: read, closed, volume 1/6.
+  const LoadedMesh tet = load_mesh(dir.write("tet.off", "OFF 4 4 6\n# a tetrahedron\n\n" + vertices + faces));
+  REQUIRE(tet.parts.size() == 1);
+  CHECK(tet.parts[0].triangle_count() == 4);
+  CHECK(tet.parts[0].is_closed());
+  CHECK(std::abs(tet.parts[0].signed_volume()) == Approx(1.0 / 6.0));
+  CHECK(load_mesh(dir.write("quad.off", "OFF\n8 6 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+                                        "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7 255 0 0\n"))
+            .parts[0].triangle_count() == 12);
+  // What assimp's reader trusted (tests/fuzz/regressions/mesh): fewer faces than declared, a face
+  // naming a vertex the file lacks or fewer vertices than it says, more than nine vertices (which
+  // it dropped), a line beyond its buffer, counts that are no numbers.
+  CHECK_THROWS_WITH(load_mesh(dir.write("short.off", "OFF\n4 5 0\n" + vertices + faces)),
+                    Catch::Contains("short.off: line ") && Catch::Contains("declares 4 vertices and 5 faces; the file has 4 and 4"));
+  CHECK_THROWS_WITH(load_mesh(dir.write("index.off", "OFF\n4 4 0\n" + vertices + "3 0 2 4\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")),
+                    Catch::Contains("index.off: line 7: face 1: vertex '4' is not one of the 4"));
+  CHECK_THROWS_WITH(load_mesh(dir.write("few.off", "OFF\n4 4 0\n" + vertices + "3 3\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")),
+                    Catch::Contains("few.off: line 7: face 1 names fewer than its 3 vertices"));
+  CHECK_THROWS_WITH(load_mesh(dir.write("ten.off", "OFF\n4 1 0\n" + vertices + "10 0 1 2 3 0 1 2 3 0 1\n")),
+                    Catch::Contains("ten.off: line 7: face 1 must start with its number of vertices, 1 to 9"));
+  CHECK_THROWS_WITH(load_mesh(dir.write("long.off", "OFF\n4 4 0\n" + vertices + "3 0 2 1" + std::string(5000, ' ') + "\n" + faces)),
+                    Catch::Contains("long.off: line 7: a line of 5007 bytes"));
+  CHECK_THROWS_WITH(load_mesh(dir.write("counts.off", "OFF\nfour 4 0\n" + vertices + faces)),
+                    Catch::Contains("counts.off: line 2: the counts of vertices, faces and edges must be whole numbers"));
+  CHECK_THROWS_WITH(load_mesh(dir.write("vertex.off", "OFF\n4 4 0\n0 0 0\n1 0 x\n0 1 0\n0 0 1\n" + faces)),
+                    Catch::Contains("vertex.off: line 4: vertex 2: 'x' is no number"));
+}
