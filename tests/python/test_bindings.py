@@ -28,21 +28,33 @@ def test_errors_carry_the_message(scene):
 
 
 def test_evaluation_releases_the_gil(scene):
+    """A Python thread records the times of its steps while the physics runs: some fall well inside
+    the evaluation, which no Python code could reach if the call held the GIL (an order, not a
+    speed: the count of steps depended on how loaded the machine was, and failed under load)."""
+    import time
+
     hand, mug = scene
-    ticks, stop = [0], [False]
+    stamps, stop = [], [False]
 
     def tick():
         while not stop[0]:
-            ticks[0] += 1
+            stamps.append(time.monotonic())
+            time.sleep(0.001)
 
     t = threading.Thread(target=tick)
     t.start()
-    before = ticks[0]
-    qdgrasp.Evaluator(hand, mug).evaluate_genomes("contact_me_scs", np.zeros((20, 7)), threads=1)
-    during = ticks[0] - before
+    while not stamps:  # the thread runs before the evaluation starts
+        time.sleep(0.001)
+    genomes = np.random.default_rng(3).uniform(-1, 1, (2000, 7))  # ~0.5 s
+    start = time.monotonic()
+    qdgrasp.Evaluator(hand, mug).evaluate_genomes("contact_me_scs", genomes, threads=1)
+    end = time.monotonic()
     stop[0] = True
     t.join()
-    assert during > 1000  # the counting thread ran while the physics did
+    margin = 0.1 * (end - start)  # past the switch in and out of the call
+    inside = [s for s in stamps if start + margin < s < end - margin]
+    assert end - start > 0.05, "the batch was too short to tell"
+    assert inside, f"no Python step in the {end - start:.2f} s the physics ran"
 
 
 def test_two_python_threads_evaluate_at_once(scene):
