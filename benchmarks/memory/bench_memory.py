@@ -1,13 +1,17 @@
 """Peak memory (issue 18): a long run and a large mesh, measured from outside the process.
 
     bench_memory.py QDGRASP [--evaluations 100000] [--triangles 1000000] [--threads 2] [--work DIR]
+                            [--resume] [--skip-run] [--skip-mesh]
 
 1. A run of --evaluations valid evaluations (built-in hand and mug, contact_me_scs, the
    program's defaults otherwise): the resident memory of the process (VmRSS) sampled every
    0.5 s beside stats.csv, so each sample has the generation and the dataset size (successes)
    of that moment. Printed: the peak (VmHWM), the memory after the first generation, and the
    growth per generation and per dataset grasp of a least-squares line through the samples of
-   the second half of the run: what the run keeps beyond the dataset itself.
+   the second half of the run: what the run keeps beyond the dataset itself. With --resume the run
+   of an earlier call (stopped: a session ended, a kill) is continued from its checkpoint
+   (`qdgrasp run --resume`) and measured in the new process, which reads the whole dataset
+   back: its peak is the peak of a run holding that many records; the growth is of its part.
 2. A UV sphere of --triangles triangles (OBJ) loaded as the object of a one-generation run: the
    peak of the program and of its mesh-reader process, and the wall time, against the same for
    a 20,000-triangle sphere.
@@ -32,9 +36,11 @@ parser.add_argument("--threads", type=int, default=2)
 parser.add_argument("--work", default="bench_memory_work")
 parser.add_argument("--skip-run", action="store_true")
 parser.add_argument("--skip-mesh", action="store_true")
+parser.add_argument("--resume", action="store_true", help="continue the run left in --work")
 args = parser.parse_args()
-shutil.rmtree(args.work, ignore_errors=True)
-os.makedirs(args.work)
+if not args.resume:
+    shutil.rmtree(args.work, ignore_errors=True)
+os.makedirs(args.work, exist_ok=True)
 
 
 def status_kb(pid, field):
@@ -63,6 +69,14 @@ if not args.skip_run:
     out = os.path.join(args.work, "run")
     cmd = [args.qdgrasp, "run", "--hand", "builtin:parallel", "--object", "builtin:mug", "--method", "contact_me_scs",
            "--budget", str(args.evaluations), "--threads", str(args.threads), "--seed", "0", "--out", out]
+    resumed_at = None
+    if args.resume:
+        rows = stats_rows(os.path.join(out, "stats.csv"))
+        if not rows:
+            sys.exit(f"--resume: no run to continue in {out}")
+        resumed_at = int(rows[-1]["evaluations"])
+        cmd = [args.qdgrasp, "run", "--resume", out, "--threads", str(args.threads)]
+    rows_before = len(stats_rows(os.path.join(out, "stats.csv"))) if args.resume else 0
     t0 = time.monotonic()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     samples, peak = [], 0
@@ -70,7 +84,7 @@ if not args.skip_run:
         rss = status_kb(p.pid, "VmRSS")
         hwm = status_kb(p.pid, "VmHWM")
         rows = stats_rows(os.path.join(out, "stats.csv"))
-        if rss is not None and rows:
+        if rss is not None and len(rows) > rows_before:  # a generation of this process has ended
             last = rows[-1]
             samples.append((int(last["generation"]), int(last["dataset_size"]), int(last["evaluations"]), rss))
         peak = max(peak, hwm or 0)
@@ -80,12 +94,12 @@ if not args.skip_run:
         sys.exit(f"the run failed: exit {p.returncode}")
     rows = stats_rows(os.path.join(out, "stats.csv"))
     gens, succ, evals, rss = (np.array(c, dtype=float) for c in zip(*samples))
-    half = gens >= gens.max() / 2
+    half = gens >= gens.min() + (gens.max() - gens.min()) / 2
     per_gen = np.polyfit(gens[half], rss[half], 1)[0] if half.sum() > 2 else float("nan")
     per_grasp = np.polyfit(succ[half], rss[half], 1)[0] if half.sum() > 2 else float("nan")
     first = rss[gens == gens.min()].min()
     print(json.dumps({
-        "measure": "run", "valid_evaluations": int(rows[-1]["evaluations"]), "evaluations_all": int(rows[-1]["evaluations_all"]),
+        "measure": "run", "resumed_at_valid_evaluations": resumed_at, "valid_evaluations": int(rows[-1]["evaluations"]), "evaluations_all": int(rows[-1]["evaluations_all"]),
         "generations": len(rows), "dataset_grasps": int(rows[-1]["dataset_size"]), "wall_s": round(wall, 1),
         "peak_rss_mb": round(peak / 1024, 1), "rss_first_generation_mb": round(first / 1024, 1),
         "rss_last_mb": round(rss[-1] / 1024, 1), "growth_kb_per_generation": round(per_gen, 2),
