@@ -69,14 +69,13 @@ if not args.skip_run:
     out = os.path.join(args.work, "run")
     cmd = [args.qdgrasp, "run", "--hand", "builtin:parallel", "--object", "builtin:mug", "--method", "contact_me_scs",
            "--budget", str(args.evaluations), "--threads", str(args.threads), "--seed", "0", "--out", out]
-    resumed_at = None
+    resumed_at, rows_before = None, 0
     if args.resume:
         rows = stats_rows(os.path.join(out, "stats.csv"))
         if not rows:
             sys.exit(f"--resume: no run to continue in {out}")
-        resumed_at = int(rows[-1]["evaluations"])
+        resumed_at, rows_before = int(rows[-1]["evaluations"]), len(rows)
         cmd = [args.qdgrasp, "run", "--resume", out, "--threads", str(args.threads)]
-    rows_before = len(stats_rows(os.path.join(out, "stats.csv"))) if args.resume else 0
     t0 = time.monotonic()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     samples, peak = [], 0

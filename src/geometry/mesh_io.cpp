@@ -109,8 +109,8 @@ void check_off_file(const std::string& name) {
     at = end + 1;
   }
   const auto fail = [&](std::size_t line, const auto&... what) -> void {
-    throw Error(name + ": line " + std::to_string(line + 1) + ": " + (std::string(what) + ...) +
-                " (an OFF file: the header, then one vertex and one face per line)");
+    throw Error(detail::concat(name, ": line ", line + 1, ": ", what...,
+                               " (an OFF file: the header, then one vertex and one face per line)"));
   };
   const auto tokens_of = [](const std::string& line) {
     std::vector<std::string> out;
@@ -128,9 +128,8 @@ void check_off_file(const std::string& name) {
   std::size_t line = 0;
   std::vector<std::string> header;
   bool keyword = false;
-  const std::size_t wanted_base = 3;  // vertices, faces, edges
-  std::size_t wanted = wanted_base;
-  for (; line < lines.size() && header.size() < wanted; ++line) {
+  std::size_t first = 0;  // where the counts of vertices, faces and edges start: 1 after nOFF's dimension
+  for (; line < lines.size() && header.size() < first + 3; ++line) {
     for (std::string token : tokens_of(lines[line])) {
       if (header.empty() && !keyword) {
         std::size_t k = 0;
@@ -139,60 +138,58 @@ void check_off_file(const std::string& name) {
         }
         if (token.compare(k, 3, "OFF") == 0) {
           keyword = true;
-          if (token.find('n') < k) wanted = wanted_base + 1;  // nOFF: the dimension comes first
+          if (token.find('n') < k) first = 1;
           token = token.substr(k + 3);
           if (token.empty()) continue;
         }
       }
-      if (header.size() < wanted) header.push_back(token);
+      if (header.size() < first + 3) header.push_back(token);
     }
   }
-  if (header.size() < wanted) fail(lines.size() - 1, "the header ends before the counts of vertices, faces and edges");
-  const std::size_t first = wanted - wanted_base;
+  if (header.size() < first + 3) fail(lines.size() - 1, "the header ends before the counts of vertices, faces and edges");
   unsigned long long vertices = 0, faces = 0, edges = 0;
   if (!whole(header[first], vertices) || !whole(header[first + 1], faces) || !whole(header[first + 2], edges)) {
     fail(line - 1, "the counts of vertices, faces and edges must be whole numbers, got '", header[first], " ",
          header[first + 1], " ", header[first + 2], "'");
   }
   if (vertices == 0 || faces == 0 || vertices > 10'000'000 || faces > 10'000'000) {
-    fail(line - 1, "the counts of vertices and faces must be 1 to 10^7, got ", std::to_string(vertices), " and ",
-         std::to_string(faces));
+    fail(line - 1, "the counts of vertices and faces must be 1 to 10^7, got ", vertices, " and ", faces);
   }
   // The body, line by line: comments and blank lines before it are skipped, as the reader does;
   // within it only empty lines are (a comment there would be read as a vertex or a face).
   while (line < lines.size() && tokens_of(lines[line]).empty()) ++line;
   unsigned long long read_vertices = 0, read_faces = 0;
   for (; line < lines.size() && read_faces < faces; ++line) {
-    if (lines[line].size() > 4000) fail(line, "a line of ", std::to_string(lines[line].size()), " bytes (at most 4,000)");
+    if (lines[line].size() > 4000) fail(line, "a line of ", lines[line].size(), " bytes (at most 4,000)");
     if (lines[line].empty()) continue;
     const std::vector<std::string> t = tokens_of(lines[line]);
     if (read_vertices < vertices) {
-      if (t.size() < 3) fail(line, "vertex ", std::to_string(read_vertices + 1), " needs three coordinates");
+      if (t.size() < 3) fail(line, "vertex ", read_vertices + 1, " needs three coordinates");
       for (std::size_t c = 0; c < 3; ++c) {
         char* end = nullptr;
         (void)std::strtod(t[c].c_str(), &end);
-        if (*end != '\0') fail(line, "vertex ", std::to_string(read_vertices + 1), ": '", t[c], "' is no number");
+        if (*end != '\0') fail(line, "vertex ", read_vertices + 1, ": '", t[c], "' is no number");
       }
       ++read_vertices;
       continue;
     }
     unsigned long long k = 0;
     if (t.empty() || !whole(t[0], k) || k < 1 || k > 9) {
-      fail(line, "face ", std::to_string(read_faces + 1), " must start with its number of vertices, 1 to 9 (assimp's limit), got '",
+      fail(line, "face ", read_faces + 1, " must start with its number of vertices, 1 to 9 (assimp's limit), got '",
            t.empty() ? std::string() : t[0], "'");
     }
-    if (t.size() < k + 1) fail(line, "face ", std::to_string(read_faces + 1), " names fewer than its ", std::to_string(k), " vertices");
+    if (t.size() < k + 1) fail(line, "face ", read_faces + 1, " names fewer than its ", k, " vertices");
     for (std::size_t i = 1; i <= k; ++i) {
       unsigned long long v = 0;
       if (!whole(t[i], v) || v >= vertices) {
-        fail(line, "face ", std::to_string(read_faces + 1), ": vertex '", t[i], "' is not one of the ", std::to_string(vertices));
+        fail(line, "face ", read_faces + 1, ": vertex '", t[i], "' is not one of the ", vertices);
       }
     }
     ++read_faces;
   }
   if (read_faces < faces) {
-    fail(lines.size() - 1, "the header declares ", std::to_string(vertices), " vertices and ", std::to_string(faces),
-         " faces; the file has ", std::to_string(read_vertices), " and ", std::to_string(read_faces));
+    fail(lines.size() - 1, "the header declares ", vertices, " vertices and ", faces,
+         " faces; the file has ", read_vertices, " and ", read_faces);
   }
 }
 
@@ -222,8 +219,7 @@ LoadedMesh read_with_assimp(const std::string& name, const MeshLoadOptions& opti
     unsigned types = 0;
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const unsigned n = mesh->mFaces[f].mNumIndices;
-      types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE : n == 3 ? aiPrimitiveType_TRIANGLE
-             : n > 3 ? aiPrimitiveType_POLYGON : 0u;
+      if (n > 0) types |= unsigned(AI_PRIMITIVE_TYPE_FOR_N_INDICES(n));
     }
     mesh->mPrimitiveTypes = types;
   }
