@@ -17,6 +17,14 @@ the end of the first generation whose valid evaluations reach B:
 With --target RUN, also the wall and CPU seconds at which every other run first reached the
 target run's coverage at its last budget ("time to the target's coverage").
 
+Then, per run at its last budget, where its CPU went: successes, distinct successful positions
+(new ones: each counted once), the share of them in S_G, and CPU seconds per success and per
+new position. A search can only be faster per CPU-second than another by finding new positions
+with fewer CPU seconds each; when every success of a run is a new position and nearly all of
+them lie in S_G, its CPU per success (one close-and-shake simulation and the failures around
+it) is the floor of that cost for any search that simulates what it finds (docs/results.md,
+"the Allegro's wall-time bound").
+
   python3 benchmarks/search/compare_runs.py --reference ../shared/reference_sets/panda_2f/banana.csv \\
       --budgets 2000,5000 --target runs/antipodal_rand runs/antipodal_rand runs/antipodal_explore
 
@@ -137,6 +145,20 @@ def main():
             else:
                 print("- %s: at %d valid evaluations, %.0f s wall (%.2fx sooner), %.0f s CPU (%.2fx sooner)"
                       % (name, hit[0], hit[1], goal[1] / hit[1], hit[2], goal[2] / hit[2]))
+    print("\nWhere the CPU went (each run at its last budget):")
+    print("| run | valid evaluations | successes | new positions (duplicates) | in S_G | cpu s per success | cpu s per new position |")
+    print("|---|---|---|---|---|---|---|")
+    for run in args.runs:
+        successes, stats = read_successes(run), read_stats(run)
+        row = next((at_budget(stats, b) for b in sorted(args.budgets, reverse=True) if at_budget(stats, b)), stats[-1])
+        upto = [s for s in successes if s[0] <= row[4]]
+        found = {k for _, _, k, _ in upto}
+        if not upto:
+            continue
+        print("| %s | %d | %d | %d (%.1f%%) | %.1f%% | %.3f | %.3f |"
+              % (os.path.basename(os.path.normpath(run)), row[0], len(upto), len(found),
+                 100.0 * (1 - len(found) / len(upto)), 100.0 * len(found & keys) / len(found),
+                 row[2] / len(upto), row[2] / len(found)))
     return 0
 
 
