@@ -23,7 +23,7 @@ new position. A search can only be faster per CPU-second than another by finding
 with fewer CPU seconds each; when every success of a run is a new position and nearly all of
 them lie in S_G, its CPU per success (one close-and-shake simulation and the failures around
 it) is the floor of that cost for any search that simulates what it finds (docs/results.md,
-"the Allegro's wall-time bound").
+"Allegro / banana to 20,000 valid evaluations").
 
   python3 benchmarks/search/compare_runs.py --reference ../shared/reference_sets/panda_2f/banana.csv \\
       --budgets 2000,5000 --target runs/antipodal_rand runs/antipodal_rand runs/antipodal_explore
@@ -101,6 +101,12 @@ def at_budget(stats, budget):
     return None
 
 
+def last_reached(stats, budgets):
+    """(budget, row) for the largest of `budgets` the run reached, or (None, None)."""
+    return next(((b, row) for b, row in ((b, at_budget(stats, b)) for b in sorted(budgets, reverse=True)) if row),
+                (None, None))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="run folders")
@@ -117,8 +123,9 @@ def main():
     print("| run | budget (valid evaluations at the generation's end) | cvg | robust cvg | %s | successes | wall s | cpu s |"
           % " | ".join("near %.1f mm" % (1000 * r) for r in args.radii))
     print("|---|---|---|---|%s---|---|---|" % ("---|" * len(args.radii)))
-    for run in args.runs:
-        successes, stats = read_successes(run), read_stats(run)
+    # Each run's files are read once: grasps.csv holds up to a row per valid evaluation.
+    runs = {run: (read_successes(run), read_stats(run)) for run in args.runs}
+    for run, (successes, stats) in runs.items():
         for budget in args.budgets:
             row = at_budget(stats, budget)
             if row is None:
@@ -132,13 +139,13 @@ def main():
                      len(found_robust & robust_keys) / max(len(robust_keys), 1),
                      " | ".join("%.3f" % v for v in near), len(upto), row[1], row[2]))
     if args.target:
-        stats = read_stats(args.target)
-        last = max(b for b in args.budgets if at_budget(stats, b) is not None)
-        goal = at_budget(stats, last)
+        last, goal = last_reached(runs[args.target][1] if args.target in runs else read_stats(args.target), args.budgets)
+        if goal is None:
+            sys.exit("--target %s: the run reached none of the budgets" % args.target)
         print("\nTime to %s's coverage at %d valid evaluations (cvg %.3f, stats.csv: %.0f s wall, %.0f s CPU):"
               % (os.path.basename(os.path.normpath(args.target)), last, goal[3], goal[1], goal[2]))
-        for run in args.runs:
-            hit = next((r for r in read_stats(run) if r[3] >= goal[3]), None)
+        for run, (_, stats) in runs.items():
+            hit = next((r for r in stats if r[3] >= goal[3]), None)
             name = os.path.basename(os.path.normpath(run))
             if hit is None:
                 print("- %s: not reached" % name)
@@ -148,13 +155,12 @@ def main():
     print("\nWhere the CPU went (each run at its last budget):")
     print("| run | valid evaluations | successes | new positions (duplicates) | in S_G | cpu s per success | cpu s per new position |")
     print("|---|---|---|---|---|---|---|")
-    for run in args.runs:
-        successes, stats = read_successes(run), read_stats(run)
-        row = next((at_budget(stats, b) for b in sorted(args.budgets, reverse=True) if at_budget(stats, b)), stats[-1])
+    for run, (successes, stats) in runs.items():
+        row = last_reached(stats, args.budgets)[1] or stats[-1]
         upto = [s for s in successes if s[0] <= row[4]]
-        found = {k for _, _, k, _ in upto}
         if not upto:
             continue
+        found = {k for _, _, k, _ in upto}
         print("| %s | %d | %d | %d (%.1f%%) | %.1f%% | %.3f | %.3f |"
               % (os.path.basename(os.path.normpath(run)), row[0], len(upto), len(found),
                  100.0 * (1 - len(found) / len(upto)), 100.0 * len(found & keys) / len(found),
