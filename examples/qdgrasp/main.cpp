@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
   std::string resume_dir;
   auto* o_resume = run_cmd->add_option("--resume", resume_dir,
                                        "continue the run of this folder from its checkpoint (after a kill, a crash or "
-                                       "Ctrl-C): the same dataset as a run never interrupted; only --threads may be given")
+                                       "Ctrl-C): the same dataset as a run never interrupted; only --threads and a larger "
+                                       "--budget (to extend a run, finished or not) may be given")
       ->check(CLI::ExistingDirectory);
   auto* o_assets = run_cmd->add_option("--assets", rc.assets, "assets folder (presets' URDFs, named objects); default $QDGRASP_ASSETS")->capture_default_str();
   auto* o_dr = run_cmd->add_option("--dr-trials", rc.physics.domain_randomisation.trials, "domain-randomised trials per successful grasp")
@@ -185,14 +186,15 @@ int main(int argc, char** argv) {
     if (*run_cmd && o_resume->count()) {
       // The run's own config.yaml is its configuration; anything else would be another run.
       for (const CLI::Option* o : run_cmd->get_options()) {
-        if (o != o_resume && o != o_threads && o->get_name() != "--help" && o->count() > 0) {
+        if (o != o_resume && o != o_threads && o != o_budget && o->get_name() != "--help" && o->count() > 0) {
           throw InvalidArgument("run --resume " + resume_dir + ": " + o->get_name() +
                                 " cannot be changed when resuming (the run's config.yaml is its configuration); "
-                                "only --threads may be given");
+                                "only --threads and a larger --budget may be given");
         }
       }
       io::RunConfig resumed = io::load_run_config(fs::path(resume_dir) / "config.yaml");
       if (o_threads->count()) resumed.search.threads = rc.search.threads;
+      if (o_budget->count()) resumed.search.budget = rc.search.budget;  // checked by run_search: only raised
       return run(resumed, resume_dir, RunOptions{.resume = true});
     }
     if (*run_cmd) {

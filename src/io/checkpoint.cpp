@@ -18,7 +18,7 @@ namespace qdgrasp::io {
 namespace {
 
 constexpr char kMagic[8] = {'Q', 'D', 'G', 'R', 'A', 'S', 'P', 'C'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: the run key leaves out the budget (run --resume --budget)
 constexpr std::uint32_t kByteOrder = 0x01020304;
 constexpr std::uint32_t kFrameMagic = 0x314d5246;  // "FRM1"
 constexpr std::size_t kHeaderBytes = sizeof kMagic + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
@@ -242,7 +242,8 @@ CheckpointReader::CheckpointReader(const std::filesystem::path& file, std::uint6
   std::memcpy(&stored_key, h.data() + 16, 8);
   QDGRASP_THROW_UNLESS(order == kByteOrder, file.string(), ": checkpoint written on a machine of another byte order");
   QDGRASP_THROW_UNLESS(version == kVersion, file.string(), ": checkpoint format version ", version,
-                       ", this qdgrasp reads version ", kVersion);
+                       ", this qdgrasp reads version ", kVersion, " (written by another qdgrasp: run it again without --resume, "
+                       "or resume it with the qdgrasp that wrote it)");
   QDGRASP_THROW_UNLESS(stored_key == key, file.string(),
                        ": checkpoint of another configuration than the run folder's config.yaml (run key ", stored_key,
                        ", config.yaml gives ", key, "): the file was edited, or the folder mixes two runs");

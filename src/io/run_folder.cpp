@@ -178,7 +178,11 @@ nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& c
 
 std::uint64_t run_key(const RunConfig& rc) {
   RunConfig keyed = rc;
-  keyed.search.threads = 0;  // results do not depend on it
+  // Neither changes the results: the thread count (deterministic search), and the budget, which
+  // only decides after which generation the run stops (GraspSearch; it is read nowhere else), so
+  // a run resumed with a larger budget is the prefix of the longer run, then its continuation.
+  keyed.search.threads = 0;
+  keyed.search.budget = 1;
   return run_key(std::string_view(run_config_yaml(keyed)));
 }
 
@@ -223,10 +227,20 @@ RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOp
                          "it to end or stop it (Ctrl-C), then run or --resume again");
   }
   const std::string effective = run_config_yaml(rc);
+  if (options.resume) {
+    // A budget may be raised on resuming, never lowered: the checkpoint and the dataset already
+    // hold the evaluations of the larger one (GraspSearch stops only after a generation).
+    const fs::path config_file = dir / "config.yaml";
+    const std::size_t before = load_run_config(config_file).search.budget;
+    QDGRASP_THROW_UNLESS(rc.search.budget >= before, config_file.string(), ": budget ", before,
+                         " cannot be lowered on resuming (asked ", rc.search.budget,
+                         "); stop a run early with Ctrl-C, or give a budget of at least ", before);
+  }
   if (files) {
     // summary.json is written last: its presence says the run is complete.
     fs::remove(dir / "summary.json");
-    if (!options.resume) write_file_atomically(dir / "config.yaml", effective);
+    // On --resume too: the budget may have been raised, and config.yaml says what the run is now.
+    write_file_atomically(dir / "config.yaml", effective);
   }
   // The checkpoint (io/checkpoint.hpp): every generation's results, appended as it completes; a
   // resumed run replays them (GraspSearch::replay) and rewrites every other file of the folder.

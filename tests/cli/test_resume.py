@@ -87,18 +87,37 @@ if second.returncode != 2 or "another qdgrasp process is writing this run folder
 first.wait()
 failures += [f"the run beside a refused --resume: {p}" for p in compare_runs(os.path.join(work, "contact_me_scs_ref"), busy)]
 
-# A checkpoint of another configuration is refused, naming the file.
+# A finished run extended with --resume --budget gives the run asked for the larger budget from
+# the start (the budget only decides after which generation a run stops): an explore method and
+# CMA-MAE, whose states (bandit, CMA-ES) must go on across the old budget's last generation.
+for method in ("contact_explore", "contact_cma_mae"):
+    short = os.path.join(work, method + "_extended")
+    budget_at = COMMON.index("--budget") + 1
+    subprocess.run([qdgrasp, "run", "--method", method, "--out", short] + COMMON[:budget_at] + ["120"] + COMMON[budget_at + 1:],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run([qdgrasp, "run", "--resume", short, "--budget", "300", "--threads", "1"], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    problems = compare_runs(os.path.join(work, method + "_ref"), short)
+    if json.load(open(os.path.join(short, "summary.json")))["budget"] != 300:
+        problems.append("summary.json: budget not 300")
+    print(f"{method}: budget 120, then --resume --budget 300: {'identical' if not problems else 'DIFFERENT'}")
+    failures += [f"{method} extended: {p}" for p in problems]
+
+# A checkpoint of another configuration is refused, naming the file; so is a lowered budget.
 bad = os.path.join(work, "contact_me_scs_killed")
 with open(os.path.join(bad, "config.yaml")) as f:
     text = f.read()
+r = subprocess.run([qdgrasp, "run", "--resume", bad, "--budget", "10"], capture_output=True, text=True)
+if r.returncode != 2 or "config.yaml: budget 300 cannot be lowered" not in r.stderr:
+    failures.append(f"--resume with a lower --budget was not refused: status {r.returncode}, {r.stderr.strip()}")
+r = subprocess.run([qdgrasp, "run", "--resume", bad, "--seed", "4"], capture_output=True, text=True)
+if r.returncode != 2 or "--seed" not in r.stderr:
+    failures.append(f"--resume with --seed was not refused: status {r.returncode}, {r.stderr.strip()}")
 with open(os.path.join(bad, "config.yaml"), "w") as f:
-    f.write(text.replace("budget: 300", "budget: 400"))
+    f.write(text.replace("seed: 3", "seed: 4"))
 r = subprocess.run([qdgrasp, "run", "--resume", bad], capture_output=True, text=True)
 if r.returncode != 2 or "checkpoint.bin" not in r.stderr or "another configuration" not in r.stderr:
     failures.append(f"an edited config.yaml was not refused: status {r.returncode}, {r.stderr.strip()}")
-r = subprocess.run([qdgrasp, "run", "--resume", bad, "--budget", "10"], capture_output=True, text=True)
-if r.returncode != 2 or "--budget" not in r.stderr:
-    failures.append(f"--resume with --budget was not refused: status {r.returncode}, {r.stderr.strip()}")
 
 for f in failures:
     print("FAIL:", f)

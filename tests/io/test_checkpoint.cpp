@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "qdgrasp/io/checkpoint.hpp"
+#include "qdgrasp/io/run_folder.hpp"
 
 using namespace qdgrasp;
 namespace fs = std::filesystem;
@@ -158,4 +159,32 @@ TEST_CASE("another run's checkpoint, a changed search and a file that is not one
   std::ofstream(text) << "generation,evaluations\n0,500\n";
   CHECK_THROWS_WITH(io::CheckpointReader(text, 3), Catch::Contains("not a qdgrasp checkpoint"));
   CHECK_THROWS_WITH(io::CheckpointReader(scratch("missing.bin"), 3), Catch::Contains("missing.bin"));
+}
+
+TEST_CASE("a checkpoint of an older format is refused, naming its version") {
+  // Format 1 keyed the run with its budget; its keys cannot be compared with format 2's.
+  const fs::path file = scratch("version1.bin");
+  {
+    std::ofstream out(file, std::ios::binary);
+    const std::uint32_t version = 1, order = 0x01020304;
+    const std::uint64_t key = 3;
+    out.write("QDGRASPC", 8);
+    out.write(reinterpret_cast<const char*>(&version), 4);
+    out.write(reinterpret_cast<const char*>(&order), 4);
+    out.write(reinterpret_cast<const char*>(&key), 8);
+  }
+  CHECK_THROWS_WITH(io::CheckpointReader(file, 3), Catch::Contains("format version 1"));
+}
+
+TEST_CASE("the run key leaves out what does not change the results: the thread count and the budget") {
+  io::RunConfig a;
+  io::RunConfig b = a;
+  b.search.threads = 7;
+  b.search.budget = a.search.budget * 4;  // a run resumed with a larger budget (run --resume --budget)
+  CHECK(io::run_key(a) == io::run_key(b));
+  b.search.seed = a.search.seed + 1;
+  CHECK(io::run_key(a) != io::run_key(b));
+  io::RunConfig c = a;
+  c.search.batch_size = a.search.batch_size + 1;
+  CHECK(io::run_key(a) != io::run_key(c));
 }

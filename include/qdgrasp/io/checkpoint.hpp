@@ -18,7 +18,8 @@
 // payload's length, the payload, and an FNV-1a checksum of it. A frame is appended and fsync'ed
 // after the generation's files were written; a writer killed mid-frame leaves a torn tail that
 // the reader ignores and the next writer cuts off. The run key (a hash of the effective
-// configuration without its thread count) refuses a checkpoint of another run.
+// configuration without its thread count and budget, which do not change the results) refuses a
+// checkpoint of another run; it lets a run be resumed with a larger budget.
 #pragma once
 
 #include <cstdint>

@@ -70,8 +70,8 @@ struct RunResult {
 RunResult run_search(const RunConfig& rc, const std::filesystem::path& dir, const RunFolderOptions& options = {},
                      const RunPlugins& plugins = {});
 
-/// The checkpoint's run key of a configuration (io::run_key of its YAML without the thread count:
-/// results do not depend on it).
+/// The checkpoint's run key of a configuration (io::run_key of its YAML without the thread count
+/// and the budget: results do not depend on them, so a run may be resumed with a larger budget).
 [[nodiscard]] std::uint64_t run_key(const RunConfig& rc);
 
 }  // namespace qdgrasp::io
