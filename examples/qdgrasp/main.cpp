@@ -60,7 +60,9 @@ int main(int argc, char** argv) {
   auto* o_assets = run_cmd->add_option("--assets", rc.assets, "assets folder (presets' URDFs, named objects); default $QDGRASP_ASSETS")->capture_default_str();
   auto* o_dr = run_cmd->add_option("--dr-trials", rc.physics.domain_randomisation.trials, "domain-randomised trials per successful grasp")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
-  auto* o_batch = run_cmd->add_option("--batch", rc.search.batch_size, "population / offspring size")->capture_default_str()->check(CLI::PositiveNumber);
+  auto* o_batch = run_cmd->add_option("--batch", rc.search.batch_size,
+                                      "population / offspring size (default: the method's, 500 for the paper's methods, "
+                                      "100 for the *_explore methods)")->check(CLI::PositiveNumber);
   auto* o_reference = run_cmd->add_option("--reference", rc.reference, "reference set (x,y,z,fitness CSV): coverage per generation")
       ->check(CLI::ExistingFile);
   auto* o_reference_frame = run_cmd->add_option("--reference-frame", rc.reference_frame,
@@ -100,7 +102,9 @@ int main(int argc, char** argv) {
       ds_cmd->add_option("--config", dataset_config, "the run configuration every job shares (YAML, as run --config)")
           ->check(CLI::ExistingFile),
       ds_cmd->add_option("--budget", dso.base.search.budget, "valid evaluations per job")->check(CLI::PositiveNumber),
-      ds_cmd->add_option("--batch", dso.base.search.batch_size, "population / offspring size")->check(CLI::PositiveNumber),
+      ds_cmd->add_option("--batch", dso.base.search.batch_size,
+                         "population / offspring size (default: each method's, 500 or 100 for *_explore)")
+          ->check(CLI::PositiveNumber),
       ds_cmd->add_option("--assets", dso.base.assets, "assets folder; default $QDGRASP_ASSETS"),
       ds_cmd->add_option("--density", dso.base.object_density, "the bare meshes' density (kg/m^3; default 500, with a notice)"),
       ds_cmd->add_option("--scale", dso.base.object_scale, "the bare meshes' uniform scale (ACRONYM's per-object scale)")};

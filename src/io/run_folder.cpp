@@ -186,9 +186,13 @@ std::uint64_t run_key(const RunConfig& rc) {
   return run_key(std::string_view(run_config_yaml(keyed)));
 }
 
-RunResult run_search(const RunConfig& rc, const fs::path& dir, const RunFolderOptions& options,
+RunResult run_search(const RunConfig& asked, const fs::path& dir, const RunFolderOptions& options,
                      const RunPlugins& plugins) {
-  rc.validate();
+  asked.validate();
+  // The run records (config.yaml, grasps.h5, the run key) the configuration it runs, the method's
+  // defaults made explicit.
+  RunConfig rc = asked;
+  rc.search = asked.search.resolved();
   QDGRASP_THROW_UNLESS(!options.resume || !dir.empty(), "run_search: resume needs the run folder");
   RunResult result;
   result.dir = dir;

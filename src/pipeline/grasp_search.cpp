@@ -61,7 +61,8 @@ void SearchConfig::validate() const {
   QDGRASP_THROW_UNLESS(budget > 0 && budget <= kMaxBudget, "budget: must be in [1, ", kMaxBudget,
                        "] valid evaluations, got ", budget);
   QDGRASP_THROW_UNLESS(threads <= kMaxThreads, "threads: must be at most ", kMaxThreads, " (0 = all cores), got ", threads);
-  QDGRASP_THROW_UNLESS(batch_size > 0, "batch_size: must be > 0");
+  QDGRASP_THROW_UNLESS(batch_size <= kMaxBudget, "batch_size: must be at most ", kMaxBudget,
+                       " (0 = the method's default), got ", batch_size);
   QDGRASP_THROW_UNLESS(std::isfinite(sigma) && sigma >= 0.0, "sigma: must be >= 0, got ", sigma);
   QDGRASP_THROW_UNLESS(per_gene_probability >= 0.0 && per_gene_probability <= 1.0,
                        "per_gene_probability: must be in [0, 1], got ", per_gene_probability);
@@ -556,11 +557,20 @@ struct GraspSearch::Impl {
   }
 };
 
+std::size_t default_batch_size(const Method& method) { return method.algorithm == Algorithm::Explore ? 100 : 500; }
+
+SearchConfig SearchConfig::resolved() const {
+  SearchConfig c = *this;
+  if (c.batch_size == 0) c.batch_size = default_batch_size(c.method);
+  return c;
+}
+
 GraspSearch::GraspSearch(std::shared_ptr<const gripper::Gripper> gripper,
                          std::shared_ptr<const geometry::ObjectModel> object,
                          std::shared_ptr<const eval::Evaluator> evaluator, SearchConfig config,
                          std::shared_ptr<const prior::Prior> prior) {
   QDGRASP_THROW_UNLESS(gripper && object && evaluator, "GraspSearch: gripper, object and evaluator are required");
+  config = config.resolved();
   config.validate();
   if (prior) {
     QDGRASP_THROW_UNLESS(prior->serves(*gripper), "GraspSearch: the prior '", prior->name(), "' cannot serve the hand '",

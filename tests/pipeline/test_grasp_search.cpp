@@ -63,6 +63,24 @@ TEST_CASE("Method names of the paper map to a prior and an algorithm", "[pipelin
                                                            Catch::Contains("contact_me_scs"));
 }
 
+TEST_CASE("A method's own batch when none is given: the paper's 500, 100 for the explore methods", "[pipeline]") {
+  for (const auto& m : pipeline::methods()) {
+    pipeline::SearchConfig c;
+    c.method = m;
+    CHECK(c.batch_size == 0);
+    CHECK(c.resolved().batch_size == (m.algorithm == pipeline::Algorithm::Explore ? 100u : 500u));
+    c.batch_size = 30;
+    CHECK(c.resolved().batch_size == 30);  // a batch given is kept
+  }
+  // A search with the default batch runs it: one generation of 100 valid evaluations.
+  const Fixture f;
+  auto c = f.config("contact_explore", 1);
+  c.batch_size = 0;
+  pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
+  const auto last = search.run();
+  CHECK(last.evaluations == 100);
+}
+
 TEST_CASE("The behaviour grid: cube of hand + object sides around the object, 1 cm voxels", "[pipeline]") {
   const Fixture f;
   const auto grid = pipeline::behaviour_grid(*f.hand, *f.object, 0.01);

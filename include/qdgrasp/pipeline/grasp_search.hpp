@@ -97,7 +97,9 @@ struct SearchConfig {
   std::size_t budget = 100'000;     // valid evaluations (protocol 1.3)
   std::uint64_t seed = 0;
   unsigned threads = 1;
-  std::size_t batch_size = 500;     // population and offspring (mu = lambda = 500)
+  /// Population and offspring per generation; 0 = the method's (default_batch_size): the paper's
+  /// mu = lambda = 500 for its methods, 100 for the explore methods.
+  std::size_t batch_size = 0;
   double sigma = 0.1;               // Gaussian mutation (paper; the seed's code used 0.05 on every gene)
   double per_gene_probability = 0.3;
   std::size_t cma_emitters = 15;
@@ -126,7 +128,16 @@ struct SearchConfig {
   prior::PriorSceneOptions scene;
   ExploreOptions explore;  // Algorithm::Explore only
   void validate() const;
+  /// This configuration with every "the method's default" (batch_size 0) made explicit: what a
+  /// run records as its configuration. GraspSearch resolves its copy itself.
+  [[nodiscard]] SearchConfig resolved() const;
 };
+
+/// The batch a method runs with when none is given: 500 for the paper's methods (protocol 1.3,
+/// mu = lambda = 500), 100 for the explore methods, whose bandit, curiosity scores and settled-cell
+/// rules learn once per batch: measured better at every budget from 500 to 20,000 on the Allegro
+/// and at 500-5,000 on the Panda (docs/results.md).
+[[nodiscard]] std::size_t default_batch_size(const Method& method);
 
 /// One evaluated grasp of the dataset.
 struct GraspRecord {
