@@ -135,8 +135,8 @@ struct SearchConfig {
 
 /// The batch a method runs with when none is given: 500 for the paper's methods (protocol 1.3,
 /// mu = lambda = 500), 100 for the explore methods, whose bandit, curiosity scores and settled-cell
-/// rules learn once per batch: measured better at every budget from 500 to 20,000 on the Allegro
-/// and at 500-5,000 on the Panda (docs/results.md).
+/// rules learn once per batch: measured better at every budget from 500 to 2,000 on the Allegro
+/// (bowl, tennis ball) and from 500 to 5,000 on the Panda / banana (docs/results.md).
 [[nodiscard]] std::size_t default_batch_size(const Method& method);
 
 /// One evaluated grasp of the dataset.
