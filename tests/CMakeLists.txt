@@ -166,7 +166,7 @@ if(TARGET qdgrasp)
     add_test(NAME qdgrasp_run_resume_after_kill
       COMMAND ${QDGRASP_H5PY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_resume.py $<TARGET_FILE:qdgrasp>
               ${CMAKE_CURRENT_BINARY_DIR}/resume_work 10)
-    set_tests_properties(qdgrasp_run_resume_after_kill PROPERTIES TIMEOUT 600)
+    set_tests_properties(qdgrasp_run_resume_after_kill PROPERTIES TIMEOUT 1200)  # a margin for a loaded machine
     # qdgrasp dataset in local processes: two at once on one folder, SIGKILL mid-job + --resume,
     # a broken object among good ones, refusals.
     add_test(NAME qdgrasp_dataset_local

@@ -53,7 +53,8 @@ TEST_CASE("A partial file keeps the paper's defaults for the rest", "[io][config
   const io::RunConfig c = io::load_run_config(dir.write("run.yaml", "method: me_scs\nbudget: 500\n"));
   CHECK(c.search.method.prior == pipeline::PriorKind::Raw);
   CHECK(c.search.budget == 500);
-  CHECK(c.search.batch_size == 500);
+  CHECK(c.search.batch_size == 0);  // the method's own, made explicit by the run: 500 for me_scs
+  CHECK(c.search.resolved().batch_size == 500);
   CHECK(c.search.cma_learning_rate == 0.01);
   CHECK(c.physics.steps_per_target == 68);
 }
