@@ -178,6 +178,7 @@ nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& c
 
 std::uint64_t run_key(const RunConfig& rc) {
   RunConfig keyed = rc;
+  keyed.search = rc.search.resolved();  // batch 0 and the method's own batch are one run
   // Neither changes the results: the thread count (deterministic search), and the budget, which
   // only decides after which generation the run stops (GraspSearch; it is read nowhere else), so
   // a run resumed with a larger budget is the prefix of the longer run, then its continuation.

@@ -71,7 +71,8 @@ RunResult run_search(const RunConfig& rc, const std::filesystem::path& dir, cons
                      const RunPlugins& plugins = {});
 
 /// The checkpoint's run key of a configuration (io::run_key of its YAML without the thread count
-/// and the budget: results do not depend on them, so a run may be resumed with a larger budget).
+/// and the budget, with the method's defaults made explicit: results do not depend on them, so a
+/// run may be resumed with a larger budget).
 [[nodiscard]] std::uint64_t run_key(const RunConfig& rc);
 
 }  // namespace qdgrasp::io
