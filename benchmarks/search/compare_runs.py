@@ -68,8 +68,23 @@ def read_successes(run_dir):
 def read_stats(run_dir):
     """[(valid evaluations, wall s, cpu s, coverage, generation)] per generation."""
     with open(os.path.join(run_dir, "stats.csv")) as f:
-        return [(int(r["evaluations"]), float(r["wall_seconds"]), float(r["cpu_seconds"]), float(r["coverage"]),
-                 int(r["generation"])) for r in csv.DictReader(f)]
+        return [(int(r["evaluations"]), float(r["wall_seconds"]), float(r["cpu_seconds"]),
+                 float(r["coverage"]) if r["coverage"] else None, int(r["generation"])) for r in csv.DictReader(f)]
+
+
+def with_coverage(stats, successes, keys):
+    """stats with the coverage of every generation filled in from grasps.csv where the run had no
+    --reference (stats.csv's `coverage` empty)."""
+    if all(row[3] is not None for row in stats):
+        return stats
+    by_generation = {}
+    for generation, _, k, _ in successes:
+        by_generation.setdefault(generation, set()).add(k)
+    found, out = set(), []
+    for row in stats:
+        found |= by_generation.get(row[4], set()) & keys
+        out.append(row[:3] + (len(found) / len(keys),) + row[4:])
+    return out
 
 
 NEIGHBOURS = list(itertools.product((-1, 0, 1), repeat=3))
@@ -124,7 +139,10 @@ def main():
           % " | ".join("near %.1f mm" % (1000 * r) for r in args.radii))
     print("|---|---|---|---|%s---|---|---|" % ("---|" * len(args.radii)))
     # Each run's files are read once: grasps.csv holds up to a row per valid evaluation.
-    runs = {run: (read_successes(run), read_stats(run)) for run in args.runs}
+    runs = {}
+    for run in args.runs:
+        successes = read_successes(run)
+        runs[run] = (successes, with_coverage(read_stats(run), successes, keys))
     for run, (successes, stats) in runs.items():
         for budget in args.budgets:
             row = at_budget(stats, budget)
@@ -139,7 +157,9 @@ def main():
                      len(found_robust & robust_keys) / max(len(robust_keys), 1),
                      " | ".join("%.3f" % v for v in near), len(upto), row[1], row[2]))
     if args.target:
-        last, goal = last_reached(runs[args.target][1] if args.target in runs else read_stats(args.target), args.budgets)
+        target_stats = runs[args.target][1] if args.target in runs else \
+            with_coverage(read_stats(args.target), read_successes(args.target), keys)
+        last, goal = last_reached(target_stats, args.budgets)
         if goal is None:
             sys.exit("--target %s: the run reached none of the budgets" % args.target)
         print("\nTime to %s's coverage at %d valid evaluations (cvg %.3f, stats.csv: %.0f s wall, %.0f s CPU):"
