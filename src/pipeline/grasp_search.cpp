@@ -25,9 +25,16 @@ namespace {
 struct Payload {
   bool success = false;
   int fitness = 0;
+  bool robust = false;
 };
 struct IsSuccess {
   bool operator()(const Payload& p) const noexcept { return p.success; }
+};
+/// The explore methods' parents with ExploreOptions::robust_parents: robust elites once there are
+/// any, successful ones until then.
+struct IsParent {
+  const bool* robust_only = nullptr;
+  bool operator()(const Payload& p) const noexcept { return robust_only && *robust_only ? p.robust : p.success; }
 };
 using SuccessRule = qd::SuccessFirstRule<IsSuccess>;
 using GraspArchive = qd::GridArchive<Payload, SuccessRule>;  // ME archives and the outcome grid
@@ -47,6 +54,8 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
   QDGRASP_THROW_UNLESS(tries > 0, "explore.tries: must be > 0");
   QDGRASP_THROW_UNLESS(settled_after > 0, "explore.settled_after: must be > 0");
   QDGRASP_THROW_UNLESS(dead_after > 0, "explore.dead_after: must be > 0");
+  QDGRASP_THROW_UNLESS(std::isfinite(robust_reward) && robust_reward >= 0.0,
+                       "explore.robust_reward: must be >= 0, got ", robust_reward);
   QDGRASP_THROW_UNLESS(std::isfinite(evaluation_cost) && evaluation_cost > 0.0,
                        "explore.evaluation_cost: must be > 0, got ", evaluation_cost);
   QDGRASP_THROW_UNLESS(std::isfinite(redraw_cost) && redraw_cost >= 0.0, "explore.redraw_cost: must be >= 0, got ",
@@ -249,7 +258,7 @@ struct GraspSearch::Impl {
     return valid;
   }
 
-  static Payload payload_of(const GraspRecord& r) { return {r.result.success, r.result.fitness}; }
+  static Payload payload_of(const GraspRecord& r) { return {r.result.success, r.result.fitness, r.result.robust()}; }
 
   /// Outcome bookkeeping and the observer; false = stop.
   bool report(std::vector<GraspRecord>& evaluated, const Observer& observer) {
@@ -362,7 +371,8 @@ struct GraspSearch::Impl {
     const ExploreOptions& opt = config.explore;
     const qd::Bounds box = qd::Bounds::symmetric(dim);
     GraspArchive archive = make_grasp_archive(Rng::stream(config.seed, "archive-coin"));
-    qd::CuriositySelector<IsSuccess> curiosity(IsSuccess{});
+    bool robust_only = false;  // robust_parents, once the archive holds a robust elite
+    qd::CuriositySelector<IsParent> curiosity(IsParent{&robust_only});
     Rng rng = Rng::stream(config.seed, "explore");
 
     // The arms: 0..P-1 = fresh prior samples (P = 1, or one per component of a mixture prior:
@@ -497,10 +507,11 @@ struct GraspSearch::Impl {
         const PositionCell cell = cell_of(r.result.descriptor);
         double bought = 0.0;
         if (r.result.success && ++successes_in[cell] == 1) bought += 1.0;
-        if (r.result.robust() && robust_in.insert(cell).second) bought += 1.0;
+        if (r.result.robust() && robust_in.insert(cell).second) bought += opt.robust_reward;
         reward[o.arm] += bought;
         if (o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, bought > 0.0);
         (void)archive.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
+        if (opt.robust_parents && r.result.robust()) robust_only = true;
       }
       // Reward per 1,000 steps (the scale is immaterial to probability matching). The first
       // batch is all prior samples: learning from it would start the other arms at the floor.

@@ -198,9 +198,39 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   bad = f.config("contact_explore", 30);
   bad.explore.p_min = 0.5;
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
+  bad = f.config("contact_explore", 30);
+  bad.explore.robust_reward = -1.0;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.robust_reward"));
   bad = f.config("mixture_explore", 30);
   bad.explore.p_min = 0.15;  // 7 arms: at most 1 / 7
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
+}
+
+TEST_CASE("Explore: robust parents make the later successes more robust", "[pipeline][explore]") {
+  const Fixture f;
+  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  // The robust share of the successes after the first batch (prior samples for both).
+  const auto robust_share = [&](bool robust_parents) {
+    auto c = f.config("contact_explore", 300);
+    c.explore.robust_parents = robust_parents;
+    pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
+    std::size_t successes = 0, robust = 0;
+    (void)search.run([&](const pipeline::IterationStats&, std::span<const pipeline::GraspRecord> kept) {
+      for (const auto& r : kept) {
+        if (r.generation == 0 || !r.result.success) continue;
+        ++successes;
+        robust += r.result.robust() ? 1 : 0;
+      }
+      return true;
+    });
+    REQUIRE(successes > 0);
+    return double(robust) / double(successes);
+  };
+  const double any = robust_share(false), robust_only = robust_share(true);
+  INFO("robust share of later successes: parents among successful elites " << any << ", among robust ones "
+       << robust_only);
+  CHECK(robust_only > any);
 }
 
 TEST_CASE("mixture_explore: one prior arm per component, and every component's grasps in one dataset",

@@ -82,6 +82,11 @@ struct ExploreOptions {
   /// is settled too: tried out.
   std::size_t dead_after = 4;
   std::size_t tries = 32;          // draws per slot before a candidate is taken as it is
+  /// Parents among the robust elites (once there are any) rather than among every successful one:
+  /// a child inherits its parent's way of holding the object, and with it, often, its robustness.
+  bool robust_parents = false;
+  /// What a new robust cell is worth to the bandit, beside 1 for a new successful cell.
+  double robust_reward = 1.0;
   /// Cost of an evaluation besides its simulation steps (the collision pre-check and the set-up),
   /// in steps; of a candidate re-drawn before evaluation (its mapping), in steps. Costs are
   /// counted in steps, not seconds, so the bandit, and the run, do not depend on timing.
