@@ -64,7 +64,8 @@ struct Method {
 /// fresh prior samples (one arm per component of a mixture prior), Gaussian mutation at each of
 /// `sigmas` and iso+line variation, rewarded by
 /// the new successful and new robust cells each one found per simulation step; parents are
-/// chosen by curiosity (qd::CuriositySelector) among successful cells; a child always differs
+/// chosen by curiosity (qd::CuriositySelector) among robust elites (successful ones until a robust
+/// one is found: robust_parents); a child always differs
 /// from its parent and from every genome simulated before; and a candidate whose cell is already
 /// settled (a success found there, or tried out) or claimed in the same batch is re-drawn before
 /// it is simulated (the descriptor is the commanded base position, known once the prior has
@@ -84,7 +85,9 @@ struct ExploreOptions {
   std::size_t tries = 32;          // draws per slot before a candidate is taken as it is
   /// Parents among the robust elites (once there are any) rather than among every successful one:
   /// a child inherits its parent's way of holding the object, and with it, often, its robustness.
-  bool robust_parents = false;
+  /// Measured at 20,000 evaluations (docs/results.md "Robust parents"): robust coverage up by
+  /// 2-51%, coverage down by 1-12%.
+  bool robust_parents = true;
   /// What a new robust cell is worth to the bandit, beside 1 for a new successful cell.
   double robust_reward = 1.0;
   /// Cost of an evaluation besides its simulation steps (the collision pre-check and the set-up),
