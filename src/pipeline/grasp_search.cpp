@@ -33,8 +33,8 @@ struct IsSuccess {
 /// The explore methods' parents with ExploreOptions::robust_parents: robust elites once there are
 /// any, successful ones until then.
 struct IsParent {
-  const bool* robust_only = nullptr;
-  bool operator()(const Payload& p) const noexcept { return robust_only && *robust_only ? p.robust : p.success; }
+  const bool& robust_only;  // the run's flag: robust_parents, and a robust elite archived
+  bool operator()(const Payload& p) const noexcept { return robust_only ? p.robust : p.success; }
 };
 using SuccessRule = qd::SuccessFirstRule<IsSuccess>;
 using GraspArchive = qd::GridArchive<Payload, SuccessRule>;  // ME archives and the outcome grid
@@ -372,7 +372,7 @@ struct GraspSearch::Impl {
     const qd::Bounds box = qd::Bounds::symmetric(dim);
     GraspArchive archive = make_grasp_archive(Rng::stream(config.seed, "archive-coin"));
     bool robust_only = false;  // robust_parents, once the archive holds a robust elite
-    qd::CuriositySelector<IsParent> curiosity(IsParent{&robust_only});
+    qd::CuriositySelector<IsParent> curiosity(IsParent{robust_only});
     Rng rng = Rng::stream(config.seed, "explore");
 
     // The arms: 0..P-1 = fresh prior samples (P = 1, or one per component of a mixture prior:
