@@ -64,6 +64,10 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "iso_line"}, x.iso_line);
   f(Path{"explore", "p_min"}, x.p_min);
   f(Path{"explore", "adaptation"}, x.adaptation);
+  f(Path{"explore", "sharpness"}, x.sharpness);
+  f(Path{"explore", "learn_first_batch"}, x.learn_first_batch);
+  f(Path{"explore", "first_batch"}, x.first_batch);
+  f(Path{"explore", "arms_per_component"}, x.arms_per_component);
   f(Path{"explore", "skip_known_cells"}, x.skip_known_cells);
   f(Path{"explore", "settled_after"}, x.settled_after);
   f(Path{"explore", "dead_after"}, x.dead_after);

@@ -26,15 +26,24 @@ struct Payload {
   bool success = false;
   int fitness = 0;
   bool robust = false;
+  std::size_t component = 0;  // explore with a mixture prior: the component gene 0 selects
 };
 struct IsSuccess {
   bool operator()(const Payload& p) const noexcept { return p.success; }
 };
 /// The explore methods' parents with ExploreOptions::robust_parents: robust elites once there are
 /// any, successful ones until then.
+/// With ExploreOptions::arms_per_component, the parents of an arm are of its prior component.
+struct ParentRule {
+  static constexpr std::size_t kAny = std::numeric_limits<std::size_t>::max();
+  bool robust_only = false;  // robust_parents, and a robust elite archived (of the component)
+  std::size_t component = kAny;
+};
 struct IsParent {
-  const bool& robust_only;  // the run's flag: robust_parents, and a robust elite archived
-  bool operator()(const Payload& p) const noexcept { return robust_only ? p.robust : p.success; }
+  const ParentRule& rule;  // set by the run before each selection
+  bool operator()(const Payload& p) const noexcept {
+    return (rule.component == ParentRule::kAny || p.component == rule.component) && (rule.robust_only ? p.robust : p.success);
+  }
 };
 using SuccessRule = qd::SuccessFirstRule<IsSuccess>;
 using GraspArchive = qd::GridArchive<Payload, SuccessRule>;  // ME archives and the outcome grid
@@ -46,11 +55,14 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
   for (const double v : sigmas) {
     QDGRASP_THROW_UNLESS(std::isfinite(v) && v > 0.0, "explore.sigmas: every sigma must be > 0, got ", v);
   }
-  const std::size_t arms = prior_arms + sigmas.size() + (iso_line ? 1 : 0);
+  const std::size_t arms =
+      prior_arms + (sigmas.size() + (iso_line ? 1 : 0)) * (arms_per_component ? prior_arms : 1);
   QDGRASP_THROW_UNLESS(p_min >= 0.0 && p_min * double(arms) <= 1.0, "explore.p_min: must be in [0, 1 / ", arms,
                        "] for ", arms, " arms, got ", p_min);
   QDGRASP_THROW_UNLESS(adaptation > 0.0 && adaptation <= 1.0, "explore.adaptation: must be in (0, 1], got ",
                        adaptation);
+  QDGRASP_THROW_UNLESS(std::isfinite(sharpness) && sharpness > 0.0, "explore.sharpness: must be > 0, got ",
+                       sharpness);
   QDGRASP_THROW_UNLESS(tries > 0, "explore.tries: must be > 0");
   QDGRASP_THROW_UNLESS(settled_after > 0, "explore.settled_after: must be > 0");
   QDGRASP_THROW_UNLESS(dead_after > 0, "explore.dead_after: must be > 0");
@@ -232,18 +244,19 @@ struct GraspSearch::Impl {
     return records;
   }
 
-  /// Asks `ask(out, valid_in_last_round)` for batches until `batch_size` valid grasps are
-  /// collected (protocol 10.4); the first round is told `batch_size`. `repeats`: see evaluate().
+  /// Asks `ask(out, valid_in_last_round)` for batches until `size` (0: `batch_size`) valid grasps
+  /// are collected (protocol 10.4); the first round is told `size`. `repeats`: see evaluate().
   /// `seen`, when given, is shown every evaluated record, valid or not.
   template <typename Ask>
   std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation, Repeats* repeats = nullptr,
-                                       const std::function<void(const GraspRecord&)>& seen = {}) {
+                                       const std::function<void(const GraspRecord&)>& seen = {}, std::size_t size = 0) {
+    const std::size_t n = size > 0 ? size : config.batch_size;
     std::vector<GraspRecord> valid;
-    qd::Matrix genomes(dim, Eigen::Index(config.batch_size));
-    std::size_t valid_in_last_round = config.batch_size;
-    for (std::size_t round = 0; valid.size() < config.batch_size; ++round) {
+    qd::Matrix genomes(dim, Eigen::Index(n));
+    std::size_t valid_in_last_round = n;
+    for (std::size_t round = 0; valid.size() < n; ++round) {
       QDGRASP_THROW_UNLESS(round < config.max_resample_rounds, "method ", config.method.name, ": no more than ",
-                           valid.size(), " valid grasps in ", round, " batches of ", config.batch_size,
+                           valid.size(), " valid grasps in ", round, " batches of ", n,
                            " (the prior rarely gives a pose that does not overlap the object)");
       ask(genomes, valid_in_last_round);
       valid_in_last_round = 0;
@@ -251,7 +264,7 @@ struct GraspSearch::Impl {
         if (seen) seen(r);
         if (!r.result.is_valid) continue;
         ++valid_in_last_round;
-        if (valid.size() < config.batch_size) valid.push_back(std::move(r));
+        if (valid.size() < n) valid.push_back(std::move(r));
       }
       if (!config.resample_invalid) break;
     }
@@ -371,31 +384,44 @@ struct GraspSearch::Impl {
     const ExploreOptions& opt = config.explore;
     const qd::Bounds box = qd::Bounds::symmetric(dim);
     GraspArchive archive = make_grasp_archive(Rng::stream(config.seed, "archive-coin"));
-    bool robust_only = false;  // robust_parents, once the archive holds a robust elite
-    qd::CuriositySelector<IsParent> curiosity(IsParent{robust_only});
+    ParentRule rule;
+    qd::CuriositySelector<IsParent> curiosity(IsParent{rule});
     Rng rng = Rng::stream(config.seed, "explore");
 
     // The arms: 0..P-1 = fresh prior samples (P = 1, or one per component of a mixture prior:
     // its gene 0 drawn in the component's interval), then one Gaussian mutation per sigma (at
-    // least one gene), then iso+line (Vassiliades & Mouret 2018, pyribs' defaults).
+    // least one gene), then iso+line (Vassiliades & Mouret 2018, pyribs' defaults); with
+    // arms_per_component, each variation once per component, its parents of that component.
     const auto* mixture = dynamic_cast<const prior::MixturePrior*>(prior.get());
     const std::size_t prior_arms = prior_arm_count(*prior);
-    std::vector<std::string> arm_names;
-    for (std::size_t k = 0; k < prior_arms; ++k) {
-      arm_names.push_back(mixture ? "prior:" + mixture->component(k).name() : "prior");
-    }
     std::vector<qd::GaussianMutation> gaussians;
     for (const double sigma : opt.sigmas) {
       gaussians.push_back({sigma, config.per_gene_probability, box, /*at_least_one_gene=*/true});
-      std::ostringstream name;
-      name << "gauss_" << sigma;
-      arm_names.push_back(name.str());
     }
     const qd::IsoLineVariation iso_line{0.01, 0.2, box};
-    if (opt.iso_line) arm_names.emplace_back("iso_line");
-    const std::size_t arms = arm_names.size();
-    const std::size_t iso_arm = opt.iso_line ? arms - 1 : arms;  // none when off
-    qd::ProbabilityMatching bandit(arms, opt.p_min, opt.adaptation);
+    struct Arm {
+      std::size_t variation = 0;  // 0 = a prior sample, 1..S = gaussians[v - 1], S + 1 = iso+line
+      std::size_t component = ParentRule::kAny;  // the prior arm's, or the parents' (kAny: any)
+      std::string name;
+    };
+    const std::size_t iso_variation = gaussians.size() + 1;
+    std::vector<Arm> arm_of;
+    const auto component_name = [&](std::size_t k) { return mixture ? mixture->component(k).name() : "prior"; };
+    for (std::size_t k = 0; k < prior_arms; ++k) arm_of.push_back({0, k, mixture ? "prior:" + component_name(k) : "prior"});
+    const bool split = opt.arms_per_component && prior_arms > 1;
+    for (std::size_t v = 1; v <= iso_variation; ++v) {
+      if (v == iso_variation && !opt.iso_line) break;
+      std::ostringstream name;
+      if (v == iso_variation) name << "iso_line";
+      else name << "gauss_" << opt.sigmas[v - 1];
+      if (!split) arm_of.push_back({v, ParentRule::kAny, name.str()});
+      for (std::size_t k = 0; split && k < prior_arms; ++k) arm_of.push_back({v, k, name.str() + "@" + component_name(k)});
+    }
+    const std::size_t arms = arm_of.size();
+    // Per component (one when not split): whether it holds a successful and a robust elite.
+    std::vector<char> component_success(prior_arms, 0), component_robust(prior_arms, 0);
+    bool any_robust = false;
+    qd::ProbabilityMatching bandit(arms, opt.p_min, opt.adaptation, opt.sharpness);
 
     constexpr std::size_t kNoParent = std::numeric_limits<std::size_t>::max();
     struct Origin {
@@ -455,18 +481,25 @@ struct GraspSearch::Impl {
             // A mutation arm whose draws all land in known cells (a small sigma inside a settled
             // region) takes a prior sample for its last draw.
             parent_cell = kNoParent;
-            if (a < prior_arms || t + 1 == opt.tries) {
+            const Arm& arm = arm_of[a];
+            if (arm.variation == 0 || t + 1 == opt.tries) {
               for (Eigen::Index i = 0; i < dim; ++i) child[i] = rng.uniform(-1.0, 1.0);
-              if (mixture && a < prior_arms) {  // gene 0 in the arm's component
+              if (mixture && arm.variation == 0) {  // gene 0 in the arm's component
                 child[0] = prior::MixturePrior::selector_gene(a, prior_arms, 0.5 * (child[0] + 1.0));
               }
             } else {
+              // Parents of the arm's component once it holds a success (any until then), and
+              // among its robust elites once it holds one, with robust_parents.
+              const std::size_t k = arm.component;
+              const bool own = k != ParentRule::kAny && component_success[k];
+              rule.component = own ? k : ParentRule::kAny;
+              rule.robust_only = opt.robust_parents && (own ? bool(component_robust[k]) : any_robust);
               parents.clear();
-              curiosity.select(archive, a == iso_arm ? 2 : 1, rng, parents);
+              curiosity.select(archive, arm.variation == iso_variation ? 2 : 1, rng, parents);
               const auto first = archive.elite(parents[0]);
               parent_cell = first.cell;
-              if (a == iso_arm) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
-              else gaussians[a - prior_arms].mutate(first.solution, child, rng);
+              if (arm.variation == iso_variation) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
+              else gaussians[arm.variation - 1].mutate(first.solution, child, rng);
             }
             std::optional<PositionCell> cell;
             const bool repeat = known(child, cell);
@@ -497,9 +530,11 @@ struct GraspSearch::Impl {
       stats.arm_shares.clear();
       std::vector<double> shares(prior_arms, 1.0 / double(prior_arms));  // the first batch
       if (!archive.empty()) shares = bandit.probabilities();
-      for (std::size_t a = 0; a < shares.size(); ++a) stats.arm_shares.emplace_back(arm_names[a], shares[a]);
+      for (std::size_t a = 0; a < shares.size(); ++a) stats.arm_shares.emplace_back(arm_of[a].name, shares[a]);
       claimed.clear();
-      auto batch = valid_batch(ask, stats.generation, nullptr, seen);
+      // Generation 0 may be smaller (first_batch): the bandit starts learning sooner.
+      const std::size_t size = stats.generation == 0 && opt.first_batch > 0 ? std::min(opt.first_batch, config.batch_size) : 0;
+      auto batch = valid_batch(ask, stats.generation, nullptr, seen, size);
       const auto t0 = std::chrono::steady_clock::now();
       // What each child bought: the first success of its cell, the first robust success there.
       for (const auto& r : batch) {
@@ -510,13 +545,29 @@ struct GraspSearch::Impl {
         if (r.result.robust() && robust_in.insert(cell).second) bought += opt.robust_reward;
         reward[o.arm] += bought;
         if (o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, bought > 0.0);
-        (void)archive.add(r.genome, double(r.result.fitness), r.result.descriptor, payload_of(r));
-        if (opt.robust_parents && r.result.robust()) robust_only = true;
+        Payload payload = payload_of(r);
+        payload.component = mixture ? prior::MixturePrior::component_of(r.genome[0], prior_arms) : 0;
+        (void)archive.add(r.genome, double(r.result.fitness), r.result.descriptor, payload);
+        if (r.result.success) component_success[payload.component] = 1;
+        if (r.result.robust()) component_robust[payload.component] = 1, any_robust = true;
       }
       // Reward per 1,000 steps (the scale is immaterial to probability matching). The first
       // batch is all prior samples: learning from it would start the other arms at the floor.
       if (stats.generation > 0) {
         for (std::size_t a = 0; a < arms; ++a) bandit.update(a, 1000.0 * reward[a], cost[a]);
+      } else if (opt.learn_first_batch) {
+        // The variation arms start at the rate of the prior arm whose grasps they vary (with
+        // arms_per_component), else at the best prior arm's: a child is mostly like its parent.
+        std::vector<double> rate(prior_arms, 0.0);
+        for (std::size_t a = 0; a < prior_arms; ++a) {
+          if (cost[a] > 0.0) rate[a] = 1000.0 * reward[a] / cost[a];
+          bandit.update(a, 1000.0 * reward[a], cost[a]);
+        }
+        const double best = *std::max_element(rate.begin(), rate.end());
+        for (std::size_t a = prior_arms; a < arms; ++a) {
+          const std::size_t k = arm_of[a].component;
+          bandit.update(a, k == ParentRule::kAny ? best : rate[k], 1.0);
+        }
       }
       origin.clear();
       stats.archive_size = archive.size();

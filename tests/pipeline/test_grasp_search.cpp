@@ -201,6 +201,9 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   bad = f.config("contact_explore", 30);
   bad.explore.robust_reward = -1.0;
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.robust_reward"));
+  bad = f.config("contact_explore", 30);
+  bad.explore.sharpness = 0.0;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.sharpness"));
   bad = f.config("mixture_explore", 30);
   bad.explore.p_min = 0.15;  // 7 arms: at most 1 / 7
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
@@ -263,6 +266,57 @@ TEST_CASE("mixture_explore: one prior arm per component, and every component's g
   gripper::Gripper three = *f.hand;
   three.description.max_opening = 0.0;
   CHECK(pipeline::make_prior(pipeline::PriorKind::Mixture, three)->name() == "mixture(contact,approach)");
+}
+
+TEST_CASE("mixture_explore: variation arms per component, a small first batch learnt from, sharper shares",
+          "[pipeline][explore]") {
+  const Fixture f;
+  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  auto c = f.config("mixture_explore", 90);
+  c.batch_size = 30;
+  c.explore.arms_per_component = true;
+  c.explore.learn_first_batch = true;
+  c.explore.sharpness = 2.0;
+  c.explore.p_min = 0.02;
+  c.explore.first_batch = 12;
+  std::vector<pipeline::IterationStats> per_generation;
+  pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
+  (void)search.run([&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord>) {
+    per_generation.push_back(s);
+    return true;
+  });
+  REQUIRE(per_generation.size() >= 2);
+  CHECK(per_generation[0].evaluations == 12);  // a smaller generation 0, then batches of 30
+  CHECK(per_generation[1].evaluations == 42);
+  // 3 prior arms, then each of the 4 variations once per component.
+  const auto& shares = per_generation[1].arm_shares;
+  REQUIRE(shares.size() == 3 + 4 * 3);
+  CHECK(shares[3].first == "gauss_0.02@contact");
+  CHECK(shares[5].first == "gauss_0.02@antipodal");
+  CHECK(shares.back().first == "iso_line@antipodal");
+  // Generation 1 is shared by what generation 0 bought, not evenly: the prior arms' shares
+  // differ, and each variation arm starts level with the prior arm of its parents' component.
+  CHECK(!(shares[0].second == Approx(shares[1].second) && shares[1].second == Approx(shares[2].second)));
+  for (std::size_t a = 3; a < shares.size(); ++a) CHECK(shares[a].second == Approx(shares[(a - 3) % 3].second));
+  // One dataset for any thread count.
+  auto c2 = c;
+  c2.threads = 2;
+  std::vector<pipeline::GraspRecord> a, b;
+  pipeline::GraspSearch(f.hand, mug, mug_evaluator, c).run({}, [&](auto r) { a.insert(a.end(), r.begin(), r.end()); });
+  pipeline::GraspSearch(f.hand, mug, mug_evaluator, c2).run({}, [&](auto r) { b.insert(b.end(), r.begin(), r.end()); });
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) REQUIRE(a[i].genome == b[i].genome);
+  // A single prior has no components to split by: the same run as without.
+  auto single = f.config("contact_explore", 60);
+  const auto plain = f.dataset(single);
+  single.explore.arms_per_component = true;
+  const auto split = f.dataset(single);
+  REQUIRE(plain.size() == split.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) REQUIRE(plain[i].genome == split[i].genome);
+  // The floor counts every arm: 15 here, so p_min at most 1 / 15.
+  c.explore.p_min = 0.07;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, mug, mug_evaluator, c), Catch::Contains("15 arms"));
 }
 
 TEST_CASE("Every algorithm runs: random sampling, ME_rand, CMA-MAE, CMA-ME", "[pipeline]") {

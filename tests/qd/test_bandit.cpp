@@ -34,10 +34,22 @@ TEST_CASE("ProbabilityMatching: uniform at first, then shares follow reward per 
   CHECK(bandit.quality()[0] == Approx(0.75));
 }
 
+TEST_CASE("ProbabilityMatching: a sharpness above 1 gives the better arm more than its ratio", "[bandit]") {
+  ProbabilityMatching bandit(4, 0.05, 0.5, 2.0);
+  bandit.update(0, 30.0, 10.0);  // quality 1.5
+  bandit.update(1, 10.0, 10.0);  // quality 0.5
+  const auto p = bandit.probabilities();
+  CHECK(std::accumulate(p.begin(), p.end(), 0.0) == Approx(1.0));
+  CHECK(p[0] == Approx(0.05 + 0.8 * 0.9));  // 1.5^2 / (1.5^2 + 0.5^2)
+  CHECK(p[1] == Approx(0.05 + 0.8 * 0.1));
+  CHECK(p[2] == Approx(0.05));
+}
+
 TEST_CASE("ProbabilityMatching: bad settings are errors naming the value", "[bandit]") {
   CHECK_THROWS_AS(ProbabilityMatching(0), qdgrasp::InvalidArgument);
   CHECK_THROWS_AS(ProbabilityMatching(5, 0.3), qdgrasp::InvalidArgument);
   CHECK_THROWS_AS(ProbabilityMatching(2, 0.1, 0.0), qdgrasp::InvalidArgument);
+  CHECK_THROWS_WITH(ProbabilityMatching(2, 0.1, 0.3, 0.0), Catch::Contains("sharpness"));
   ProbabilityMatching bandit(2);
   CHECK_THROWS_AS(bandit.update(2, 1.0, 1.0), qdgrasp::InvalidArgument);
   CHECK_THROWS_AS(bandit.update(0, -1.0, 1.0), qdgrasp::InvalidArgument);

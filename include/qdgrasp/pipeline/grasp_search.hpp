@@ -75,6 +75,16 @@ struct ExploreOptions {
   bool iso_line = true;                         // an iso+line arm
   double p_min = 0.05;             // every arm keeps at least this share of a batch
   double adaptation = 0.3;         // weight of the last batch in an arm's quality
+  double sharpness = 1.0;          // shares follow quality^sharpness (1: probability matching)
+  /// Learn the prior arms' qualities from generation 0 (all prior samples), the other arms
+  /// starting at the best prior arm's; off: generation 1 is shared evenly by every arm.
+  bool learn_first_batch = false;
+  /// Valid evaluations of generation 0 (prior samples), 0 = the batch size: a smaller first
+  /// batch lets the bandit share the next one by what the priors bought.
+  std::size_t first_batch = 0;
+  /// With a mixture prior: each variation arm once per component, its parents of that
+  /// component, so that the bandit learns which prior's grasps are worth varying.
+  bool arms_per_component = false;
   /// Re-draw candidates whose cell is settled (it holds a robust success, or `settled_after`
   /// successes, or is tried out, below) or claimed by a candidate of the same batch.
   bool skip_known_cells = true;

@@ -5,9 +5,12 @@
 // Thierens 2005, "An adaptive pursuit strategy for allocating operator probabilities"): arm k
 // keeps a recency-weighted quality q_k, the exponential average (rate `adaptation`) of its reward
 // per unit of cost over the batches it took part in, and the next batch of n is shared as
-//     p_k = p_min + (1 - K p_min) q_k / sum_j q_j        (uniform while every q_k is 0),
+//     p_k = p_min + (1 - K p_min) q_k^s / sum_j q_j^s     (uniform while every q_k is 0),
 // rounded to whole solutions by largest remainder (ties to the lower arm). The floor p_min keeps
-// every arm measured, so an arm that pays again later is found again. Batch allocation rather
+// every arm measured, so an arm that pays again later is found again. The sharpness s (1 in
+// probability matching proper) sets how far the shares follow the qualities: s = 1 gives an arm
+// twice as good twice the share; larger s moves towards the winner-takes-most of adaptive pursuit
+// (Thierens 2005), smaller towards uniform shares. Batch allocation rather
 // than one pull at a time (UCB1, Thompson sampling) fits a QD generation, which evaluates a whole
 // batch before anything is learnt; allocation is deterministic given the qualities, so one seed
 // gives one run whatever the thread count (costs must then be deterministic too, e.g. simulation
@@ -26,13 +29,16 @@ namespace qdgrasp::qd {
 
 class ProbabilityMatching {
  public:
-  explicit ProbabilityMatching(std::size_t arms, double p_min = 0.05, double adaptation = 0.3)
-      : quality_(arms, 0.0), p_min_(p_min), adaptation_(adaptation) {
+  explicit ProbabilityMatching(std::size_t arms, double p_min = 0.05, double adaptation = 0.3,
+                               double sharpness = 1.0)
+      : quality_(arms, 0.0), p_min_(p_min), adaptation_(adaptation), sharpness_(sharpness) {
     QDGRASP_THROW_UNLESS(arms > 0, "ProbabilityMatching: needs at least one arm, got 0");
     QDGRASP_THROW_UNLESS(p_min >= 0.0 && p_min * double(arms) <= 1.0, "ProbabilityMatching: p_min must be in [0, 1 / ",
                          arms, "], got ", p_min);
     QDGRASP_THROW_UNLESS(adaptation > 0.0 && adaptation <= 1.0,
                          "ProbabilityMatching: adaptation must be in (0, 1], got ", adaptation);
+    QDGRASP_THROW_UNLESS(std::isfinite(sharpness) && sharpness > 0.0,
+                         "ProbabilityMatching: sharpness must be > 0, got ", sharpness);
   }
 
   [[nodiscard]] std::size_t arms() const noexcept { return quality_.size(); }
@@ -41,10 +47,12 @@ class ProbabilityMatching {
   /// The shares p_k (sum 1).
   [[nodiscard]] std::vector<double> probabilities() const {
     const std::size_t k = arms();
-    const double total = std::accumulate(quality_.begin(), quality_.end(), 0.0);
+    std::vector<double> w(k);
+    for (std::size_t a = 0; a < k; ++a) w[a] = sharpness_ == 1.0 ? quality_[a] : std::pow(quality_[a], sharpness_);
+    const double total = std::accumulate(w.begin(), w.end(), 0.0);
     std::vector<double> p(k, 1.0 / double(k));
-    if (total <= 0.0) return p;
-    for (std::size_t a = 0; a < k; ++a) p[a] = p_min_ + (1.0 - double(k) * p_min_) * quality_[a] / total;
+    if (!(total > 0.0)) return p;
+    for (std::size_t a = 0; a < k; ++a) p[a] = p_min_ + (1.0 - double(k) * p_min_) * w[a] / total;
     return p;
   }
 
@@ -81,6 +89,7 @@ class ProbabilityMatching {
   std::vector<double> quality_;
   double p_min_;
   double adaptation_;
+  double sharpness_;
 };
 
 }  // namespace qdgrasp::qd
