@@ -42,7 +42,8 @@ struct ParentRule {
 struct IsParent {
   const ParentRule& rule;  // set by the run before each selection
   bool operator()(const Payload& p) const noexcept {
-    return (rule.component == ParentRule::kAny || p.component == rule.component) && (rule.robust_only ? p.robust : p.success);
+    const bool of_component = rule.component == ParentRule::kAny || p.component == rule.component;
+    return of_component && (rule.robust_only ? p.robust : p.success);
   }
 };
 using SuccessRule = qd::SuccessFirstRule<IsSuccess>;
@@ -407,7 +408,9 @@ struct GraspSearch::Impl {
     const std::size_t iso_variation = gaussians.size() + 1;
     std::vector<Arm> arm_of;
     const auto component_name = [&](std::size_t k) { return mixture ? mixture->component(k).name() : "prior"; };
-    for (std::size_t k = 0; k < prior_arms; ++k) arm_of.push_back({0, k, mixture ? "prior:" + component_name(k) : "prior"});
+    for (std::size_t k = 0; k < prior_arms; ++k) {
+      arm_of.push_back({0, k, mixture ? "prior:" + component_name(k) : "prior"});
+    }
     const bool split = opt.arms_per_component && prior_arms > 1;
     for (std::size_t v = 1; v <= iso_variation; ++v) {
       if (v == iso_variation && !opt.iso_line) break;
@@ -415,7 +418,9 @@ struct GraspSearch::Impl {
       if (v == iso_variation) name << "iso_line";
       else name << "gauss_" << opt.sigmas[v - 1];
       if (!split) arm_of.push_back({v, ParentRule::kAny, name.str()});
-      for (std::size_t k = 0; split && k < prior_arms; ++k) arm_of.push_back({v, k, name.str() + "@" + component_name(k)});
+      for (std::size_t k = 0; split && k < prior_arms; ++k) {
+        arm_of.push_back({v, k, name.str() + "@" + component_name(k)});
+      }
     }
     const std::size_t arms = arm_of.size();
     // Per component (one when not split): whether it holds a successful and a robust elite.
@@ -498,8 +503,11 @@ struct GraspSearch::Impl {
               curiosity.select(archive, arm.variation == iso_variation ? 2 : 1, rng, parents);
               const auto first = archive.elite(parents[0]);
               parent_cell = first.cell;
-              if (arm.variation == iso_variation) iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
-              else gaussians[arm.variation - 1].mutate(first.solution, child, rng);
+              if (arm.variation == iso_variation) {
+                iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
+              } else {
+                gaussians[arm.variation - 1].mutate(first.solution, child, rng);
+              }
             }
             std::optional<PositionCell> cell;
             const bool repeat = known(child, cell);
@@ -533,7 +541,8 @@ struct GraspSearch::Impl {
       for (std::size_t a = 0; a < shares.size(); ++a) stats.arm_shares.emplace_back(arm_of[a].name, shares[a]);
       claimed.clear();
       // Generation 0 may be smaller (first_batch): the bandit starts learning sooner.
-      const std::size_t size = stats.generation == 0 && opt.first_batch > 0 ? std::min(opt.first_batch, config.batch_size) : 0;
+      const std::size_t size =
+          stats.generation == 0 && opt.first_batch > 0 ? std::min(opt.first_batch, config.batch_size) : 0;
       auto batch = valid_batch(ask, stats.generation, nullptr, seen, size);
       const auto t0 = std::chrono::steady_clock::now();
       // What each child bought: the first success of its cell, the first robust success there.
