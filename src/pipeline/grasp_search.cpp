@@ -31,9 +31,9 @@ struct Payload {
 struct IsSuccess {
   bool operator()(const Payload& p) const noexcept { return p.success; }
 };
-/// The explore methods' parents with ExploreOptions::robust_parents: robust elites once there are
-/// any, successful ones until then.
-/// With ExploreOptions::arms_per_component, the parents of an arm are of its prior component.
+/// Who may be an explore parent: with ExploreOptions::robust_parents, robust elites once there
+/// are any, successful ones until then; with ExploreOptions::arms_per_component, only elites of
+/// the arm's prior component.
 struct ParentRule {
   static constexpr std::size_t kAny = std::numeric_limits<std::size_t>::max();
   bool robust_only = false;  // robust_parents, and a robust elite archived (of the component)

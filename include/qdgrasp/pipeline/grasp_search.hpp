@@ -76,8 +76,9 @@ struct ExploreOptions {
   double p_min = 0.05;             // every arm keeps at least this share of a batch
   double adaptation = 0.3;         // weight of the last batch in an arm's quality
   double sharpness = 1.0;          // shares follow quality^sharpness (1: probability matching)
-  /// Learn the prior arms' qualities from generation 0 (all prior samples), the other arms
-  /// starting at the best prior arm's; off: generation 1 is shared evenly by every arm.
+  /// Learn the prior arms' qualities from generation 0 (all prior samples), each variation arm
+  /// starting at its component's rate (arms_per_component) or else at the best prior arm's; off:
+  /// generation 1 is shared evenly by every arm.
   bool learn_first_batch = false;
   /// Valid evaluations of generation 0 (prior samples), 0 = the batch size: a smaller first
   /// batch lets the bandit share the next one by what the priors bought.
