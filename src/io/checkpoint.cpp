@@ -223,7 +223,24 @@ bool read_frame(std::ifstream& in, std::string& payload) {
 
 std::uint64_t run_key(std::string_view config_text) { return fnv1a(config_text.data(), config_text.size()); }
 
-CheckpointReader::CheckpointReader(const std::filesystem::path& file, std::uint64_t key) : file_(file) {
+std::uint64_t run_key_of_recorded_config(std::string_view config_yaml) {
+  std::string text;
+  text.reserve(config_yaml.size());
+  while (!config_yaml.empty()) {
+    const std::size_t end = config_yaml.find('\n');
+    const std::string_view line = config_yaml.substr(0, end);
+    if (line.starts_with("budget:")) text += "budget: 1";
+    else if (line.starts_with("threads:")) text += "threads: 0";
+    else text += line;
+    if (end == std::string_view::npos) break;
+    text += '\n';
+    config_yaml.remove_prefix(end + 1);
+  }
+  return run_key(text);
+}
+
+CheckpointReader::CheckpointReader(const std::filesystem::path& file, std::uint64_t key, std::uint64_t recorded_key)
+    : file_(file) {
   in_.open(file, std::ios::binary);
   QDGRASP_THROW_UNLESS(in_.is_open(), file.string(), ": cannot open the checkpoint");
   std::string h(kHeaderBytes, '\0');
@@ -244,7 +261,8 @@ CheckpointReader::CheckpointReader(const std::filesystem::path& file, std::uint6
   QDGRASP_THROW_UNLESS(version == kVersion, file.string(), ": checkpoint format version ", version,
                        ", this qdgrasp reads version ", kVersion, " (written by another qdgrasp: run it again without --resume, "
                        "or resume it with the qdgrasp that wrote it)");
-  QDGRASP_THROW_UNLESS(stored_key == key, file.string(),
+  key_ = stored_key;
+  QDGRASP_THROW_UNLESS(stored_key == key || (recorded_key != 0 && stored_key == recorded_key), file.string(),
                        ": checkpoint of another configuration than the run folder's config.yaml (run key ", stored_key,
                        ", config.yaml gives ", key, "): the file was edited, or the folder mixes two runs");
   // One pass over the frames for their times and where the valid part ends; the records are
@@ -327,6 +345,13 @@ CheckpointWriter::CheckpointWriter(const std::filesystem::path& file, std::uint6
 
 CheckpointWriter::~CheckpointWriter() {
   if (fd_ >= 0) ::close(fd_);
+}
+
+void CheckpointWriter::rekey(std::uint64_t key) {
+  const std::string h = header(key);
+  const std::size_t at = sizeof kMagic + 2 * sizeof(std::uint32_t);
+  QDGRASP_THROW_UNLESS(::pwrite(fd_, h.data() + at, sizeof key, off_t(at)) == ssize_t(sizeof key) && ::fsync(fd_) == 0,
+                       file_.string(), ": cannot write the checkpoint's header: ", std::strerror(errno));
 }
 
 void CheckpointWriter::write_all(const std::string& bytes) {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <thread>
 
+#include "qdgrasp/common/text_file.hpp"
 #include "qdgrasp/eval/engines.hpp"
 #include "qdgrasp/io/acronym.hpp"
 #include "qdgrasp/io/atomic_write.hpp"
@@ -232,34 +233,50 @@ RunResult run_search(const RunConfig& asked, const fs::path& dir, const RunFolde
                          "it to end or stop it (Ctrl-C), then run or --resume again");
   }
   const std::string effective = run_config_yaml(rc);
+  const fs::path config_file = dir / "config.yaml";
+  // The key of config.yaml as the folder holds it: a qdgrasp of another version may have written
+  // the same configuration otherwise (a knob added since, written out at its default here).
+  std::uint64_t recorded_key = 0;
   if (options.resume) {
     // A budget may be raised on resuming, never lowered: the checkpoint and the dataset already
     // hold the evaluations of the larger one (GraspSearch stops only after a generation).
-    const fs::path config_file = dir / "config.yaml";
     const std::size_t before = load_run_config(config_file).search.budget;
     QDGRASP_THROW_UNLESS(rc.search.budget >= before, config_file.string(), ": budget ", before,
                          " cannot be lowered on resuming (asked ", rc.search.budget,
                          "); stop a run early with Ctrl-C, or give a budget of at least ", before);
-  }
-  if (files) {
-    // summary.json is written last: its presence says the run is complete.
-    fs::remove(dir / "summary.json");
-    // On --resume too: the budget may have been raised, and config.yaml says what the run is now.
-    write_file_atomically(dir / "config.yaml", effective);
+    recorded_key = run_key_of_recorded_config(read_text_file(config_file));
   }
   // The checkpoint (io/checkpoint.hpp): every generation's results, appended as it completes; a
   // resumed run replays them (GraspSearch::replay) and rewrites every other file of the folder.
+  // It is checked before anything in the folder changes.
   const std::uint64_t key = run_key(rc);
   const fs::path checkpoint_file = dir / "checkpoint.bin";
   std::optional<CheckpointReader> replay;
   if (options.resume) {
     QDGRASP_THROW_UNLESS(fs::exists(checkpoint_file), checkpoint_file.string(),
                          ": no checkpoint to resume from (the run never completed a generation); start it again");
-    replay.emplace(checkpoint_file, key);
-    search.replay([&replay](const pipeline::GraspRecord& asked) { return replay->recall(asked); });
+    replay.emplace(checkpoint_file, key, recorded_key);
+    search.replay([&replay](const pipeline::GraspRecord& wanted) { return replay->recall(wanted); });
+  }
+  // A checkpoint keyed by another version's config.yaml keeps its key and that config.yaml until
+  // the replay has matched every recorded generation (a replay that does not match throws, and
+  // the folder can still be resumed by the qdgrasp that wrote it); then both become this one's.
+  bool rekey = replay && replay->key() != key;
+  if (files) {
+    // summary.json is written last: its presence says the run is complete.
+    fs::remove(dir / "summary.json");
+    // On --resume too: the budget may have been raised, and config.yaml says what the run is now.
+    if (!rekey) write_file_atomically(config_file, effective);
   }
   std::optional<CheckpointWriter> checkpoint;
   if (files) checkpoint.emplace(checkpoint_file, key, replay ? replay->valid_bytes() : 0);
+  const auto adopt_this_version = [&] {
+    if (!rekey || !checkpoint) return;
+    write_file_atomically(config_file, effective);
+    checkpoint->rekey(key);
+    rekey = false;
+  };
+  if (replay && replay->generations() == 0) adopt_this_version();
   // The mesh the HDF5 file's /object/file names, relative to the run folder (the mesh root).
   const std::string mesh_name = "meshes/" + (object.name.empty() ? std::string("object") : object.name) + ".obj";
   if (files) {
@@ -370,6 +387,7 @@ RunResult run_search(const RunConfig& asked, const fs::path& dir, const RunFolde
     // The generation is complete once its files are written: only then does the checkpoint hold it.
     if (replayed) {
       checkpoint->discard();
+      if (measured.generation + 1 == replay->generations()) adopt_this_version();
       if (measured.generation + 1 == replay->generations() && options.log) {
         options.log("resumed " + dir.string() + ": " + std::to_string(replay->generations()) + " generations (" +
                     std::to_string(s.evaluations) + " valid evaluations) replayed from the checkpoint in " +

@@ -103,6 +103,53 @@ for method in ("contact_explore", "contact_cma_mae"):
     print(f"{method}: budget 120, then --resume --budget 300: {'identical' if not problems else 'DIFFERENT'}")
     failures += [f"{method} extended: {p}" for p in problems]
 
+# A folder written by another qdgrasp version: its config.yaml lacks a knob added since (here
+# explore.robust_reward, at its default), and its checkpoint is keyed by that text. --resume
+# replays it, checks every genome, and goes on under this version's config.yaml and key: a second
+# --resume works too.
+def recorded_key(text):
+    """io::run_key_of_recorded_config: FNV-1a 64 with the budget and thread lines normalised."""
+    lines = ["budget: 1" if l.startswith("budget:") else "threads: 0" if l.startswith("threads:") else l
+             for l in text.split("\n")]
+    h = 1469598103934665603
+    for b in "\n".join(lines).encode():
+        h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def header_key(folder):
+    with open(os.path.join(folder, "checkpoint.bin"), "rb") as f:
+        return int.from_bytes(f.read(24)[16:24], "little")
+
+
+older = os.path.join(work, "contact_explore_older")
+shutil.copytree(os.path.join(work, "contact_explore_ref"), older)
+config_path = os.path.join(older, "config.yaml")
+with open(config_path) as f:
+    current = f.read()
+if header_key(older) != recorded_key(current):
+    failures.append("the checkpoint's key is not the key of its config.yaml's text")
+knob = "  robust_reward: 1\n"
+if knob not in current:
+    failures.append(f"config.yaml lacks {knob.strip()!r}: the test needs another knob")
+old_text = current.replace(knob, "")
+with open(config_path, "w") as f:
+    f.write(old_text)
+with open(os.path.join(older, "checkpoint.bin"), "r+b") as f:
+    f.seek(16)
+    f.write(recorded_key(old_text).to_bytes(8, "little"))
+for attempt in ("first", "second"):
+    r = subprocess.run([qdgrasp, "run", "--resume", older, "--threads", "1"], capture_output=True, text=True)
+    if r.returncode != 0:
+        failures.append(f"{attempt} --resume of an older version's folder: status {r.returncode}, {r.stderr.strip()}")
+        break
+    with open(config_path) as f:
+        now = f.read()
+    if now != current.replace("threads: 2", "threads: 1") or header_key(older) != recorded_key(current):
+        failures.append(f"{attempt} --resume of an older version's folder: config.yaml or the checkpoint's key not this version's")
+    failures += [f"older version's folder, {attempt} --resume: {p}" for p in compare_runs(os.path.join(work, "contact_explore_ref"), older)]
+print(f"an older version's folder resumed: {'ok' if not any('older' in f for f in failures) else 'FAILED'}")
+
 # A checkpoint of another configuration is refused, naming the file; so is a lowered budget.
 bad = os.path.join(work, "contact_me_scs_killed")
 with open(os.path.join(bad, "config.yaml")) as f:

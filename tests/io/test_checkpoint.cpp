@@ -188,3 +188,35 @@ TEST_CASE("the run key leaves out what does not change the results: the thread c
   c.search.batch_size = a.search.batch_size + 1;
   CHECK(io::run_key(a) != io::run_key(c));
 }
+
+TEST_CASE("a run folder's config.yaml keys its checkpoint: the key of its text is the run key") {
+  io::RunConfig a;
+  a.search.method = pipeline::parse_method("mixture_explore");
+  a.search.threads = 3;
+  a.search.budget = 777;
+  a.search.explore.sharpness = 3.0;
+  const io::RunConfig resolved = [&] {
+    io::RunConfig r = a;
+    r.search = a.search.resolved();
+    return r;
+  }();
+  // What run_search writes as config.yaml gives the checkpoint's key back from its text alone,
+  // so a folder written by another version (another set of keys) can still be told apart.
+  const std::string text = io::run_config_yaml(resolved);
+  CHECK(io::run_key_of_recorded_config(text) == io::run_key(a));
+  std::string edited = text;
+  edited.replace(edited.find("seed: 0"), 7, "seed: 1");
+  CHECK(io::run_key_of_recorded_config(edited) != io::run_key(a));
+  // The reader takes a checkpoint keyed by either, and says which key its header holds.
+  const fs::path file = scratch("recorded.bin");
+  write_two_generations(file, 11);
+  CHECK_THROWS_WITH(io::CheckpointReader(file, 12), Catch::Contains("another configuration"));
+  io::CheckpointReader r(file, 12, 11);
+  CHECK(r.key() == 11);
+  CHECK(r.generations() == 2);
+  {
+    io::CheckpointWriter w(file, 12, r.valid_bytes());
+    w.rekey(12);
+  }
+  CHECK(io::CheckpointReader(file, 12).generations() == 2);
+}

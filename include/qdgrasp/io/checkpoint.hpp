@@ -50,13 +50,24 @@ struct GenerationTimes {
 /// results, e.g. the thread count).
 [[nodiscard]] std::uint64_t run_key(std::string_view config_text);
 
+/// The run key of a run folder's config.yaml as written (io::run_config_yaml): the same text with
+/// its top-level `budget:` and `threads:` lines set to 1 and 0, as io::run_key(const RunConfig&)
+/// keys them. For a folder written by this qdgrasp it equals io::run_key of its configuration;
+/// for one written by another version it is the key that version gave it.
+[[nodiscard]] std::uint64_t run_key_of_recorded_config(std::string_view config_yaml);
+
 /// Reads a checkpoint: validates the header and every frame up to the first torn or corrupt one
 /// (what a kill leaves), then gives the recorded results to a replaying search in id order.
 class CheckpointReader {
  public:
   /// Throws qdgrasp::Error naming the file when it cannot be read, is not a checkpoint, or was
-  /// written for another run key.
-  CheckpointReader(const std::filesystem::path& file, std::uint64_t key);
+  /// written for another run key than `key` and `recorded_key` (0: none). `recorded_key` is the
+  /// key of the run folder's config.yaml as it stands (run_key_of_recorded_config): a qdgrasp of
+  /// another version writes the same configuration with other keys (a knob added since), and
+  /// the replay's genome checks (recall) tell whether it still makes the same run.
+  CheckpointReader(const std::filesystem::path& file, std::uint64_t key, std::uint64_t recorded_key = 0);
+  /// The key in the file's header.
+  [[nodiscard]] std::uint64_t key() const noexcept { return key_; }
 
   /// Completed generations recorded.
   [[nodiscard]] std::size_t generations() const noexcept { return times_.size(); }
@@ -79,6 +90,7 @@ class CheckpointReader {
   std::filesystem::path file_;
   std::ifstream in_;
   std::vector<GenerationTimes> times_;
+  std::uint64_t key_ = 0;
   std::uint64_t valid_bytes_ = 0;
   std::uint64_t evaluations_ = 0;
   std::size_t frames_read_ = 0;
@@ -110,6 +122,9 @@ class CheckpointWriter {
   void commit(std::size_t generation, const GenerationTimes& times);
   /// Drops the buffered records (a generation replayed from the checkpoint is already in it).
   void discard() { buffer_.clear(); count_ = 0; }
+  /// Writes `key` into the header (fsynced): a run resumed under the configuration text of
+  /// another qdgrasp version goes on under this one's, once its replay has matched.
+  void rekey(std::uint64_t key);
   /// Seconds spent committing (encoding, writing, fsync).
   [[nodiscard]] double seconds() const noexcept { return seconds_; }
 
