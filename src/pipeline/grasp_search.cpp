@@ -466,6 +466,13 @@ struct GraspSearch::Impl {
       const auto it = successes_in.find(*cell);
       return it != successes_in.end() && it->second >= opt.settled_after;
     };
+    // robust_fallback: a known cell still worth a draw when nothing new is found, one with
+    // successes but no robust one, not claimed and not tried out.
+    const auto lacks_robust = [&](const PositionCell& cell) {
+      if (robust_in.contains(cell) || claimed.contains(cell) || !successes_in.contains(cell)) return false;
+      const auto t = tried_in.find(cell);
+      return t == tried_in.end() || t->second < opt.dead_after;
+    };
 
     const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
@@ -482,6 +489,9 @@ struct GraspSearch::Impl {
       for (std::size_t a = 0; a < arms; ++a) {
         for (std::size_t c = 0; c < counts[a]; ++c, ++j) {
           std::size_t parent_cell = kNoParent;
+          std::optional<PositionCell> fallback_cell;  // robust_fallback's draw, if one was made
+          qd::Vector fallback(dim);
+          std::size_t fallback_parent = kNoParent;
           for (std::size_t t = 0; t < opt.tries; ++t) {
             // A mutation arm whose draws all land in known cells (a small sigma inside a settled
             // region) takes a prior sample for its last draw.
@@ -511,6 +521,16 @@ struct GraspSearch::Impl {
             }
             std::optional<PositionCell> cell;
             const bool repeat = known(child, cell);
+            if (repeat && opt.robust_fallback && !fallback_cell && cell && lacks_robust(*cell)) {
+              fallback_cell = cell;
+              fallback = child;
+              fallback_parent = parent_cell;
+            }
+            if (repeat && t + 1 == opt.tries && fallback_cell) {
+              child = fallback;
+              parent_cell = fallback_parent;
+              cell = fallback_cell;
+            }
             if (!repeat || t + 1 == opt.tries) {
               if (cell) claimed.insert(*cell);
               break;

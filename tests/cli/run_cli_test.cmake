@@ -49,16 +49,17 @@ foreach(column success fitness dr_score com_x com_y com_z x y z qx qy qz qw syne
   endif()
 endforeach()
 
-# No --batch: the method's own batch, recorded in config.yaml (100 for an explore method).
+# No --batch: the method's own batch, recorded in config.yaml (100 for an explore method, after
+# a first batch of explore.first_batch = 30 prior samples).
 execute_process(COMMAND ${QDGRASP} run --hand builtin:parallel --object builtin:box --method contact_explore
-                        --budget 1 --threads 2 --seed 3 --out ${WORK}/default_batch
+                        --budget 31 --threads 2 --seed 3 --out ${WORK}/default_batch
                 RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
 file(READ ${WORK}/default_batch/config.yaml default_batch_config)
 file(READ ${WORK}/default_batch/summary.json default_batch_summary)
 string(JSON default_batch_evaluations GET "${default_batch_summary}" evaluations)
-if(NOT rc EQUAL 0 OR NOT default_batch_config MATCHES "\nbatch_size: 100\n" OR NOT default_batch_evaluations EQUAL 100)
+if(NOT rc EQUAL 0 OR NOT default_batch_config MATCHES "\nbatch_size: 100\n" OR NOT default_batch_evaluations EQUAL 130)
   message(FATAL_ERROR "contact_explore without --batch: exit ${rc}, ${default_batch_evaluations} evaluations "
-                      "(expected one generation of 100), config.yaml:\n${default_batch_config}\n${stderr}")
+                      "(expected generations of 30 and 100), config.yaml:\n${default_batch_config}\n${stderr}")
 endif()
 
 # --evaluations: evaluations.csv holds every evaluation of the run (valid or not), and the run's

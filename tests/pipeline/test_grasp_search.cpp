@@ -72,13 +72,19 @@ TEST_CASE("A method's own batch when none is given: the paper's 500, 100 for the
     c.batch_size = 30;
     CHECK(c.resolved().batch_size == 30);  // a batch given is kept
   }
-  // A search with the default batch runs it: one generation of 100 valid evaluations.
+  // A search with the default batch runs it: generation 0 of explore.first_batch (30) prior
+  // samples, then generations of 100 valid evaluations.
   const Fixture f;
-  auto c = f.config("contact_explore", 1);
+  auto c = f.config("contact_explore", 31);
   c.batch_size = 0;
   pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
-  const auto last = search.run();
-  CHECK(last.evaluations == 100);
+  std::vector<std::size_t> evaluations;
+  const auto last = search.run([&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord>) {
+    evaluations.push_back(s.evaluations);
+    return true;
+  });
+  CHECK(evaluations == std::vector<std::size_t>{30, 130});
+  CHECK(last.evaluations == 130);
 }
 
 TEST_CASE("The behaviour grid: cube of hand + object sides around the object, 1 cm voxels", "[pipeline]") {
@@ -236,6 +242,47 @@ TEST_CASE("Explore: robust parents make the later successes more robust", "[pipe
   CHECK(robust_only > any);
 }
 
+TEST_CASE("Explore: robust_fallback spends the draws that find nothing new on cells without a robust grasp",
+          "[pipeline][explore]") {
+  const Fixture f;
+  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  // Evaluations of generations 1.. into a cell that, by the end of the generation before, held
+  // a success but no robust one; and the robust cells found in all.
+  struct Count {
+    std::size_t into_unrobust = 0, robust_cells = 0;
+  };
+  const auto count = [&](bool fallback) {
+    auto c = f.config("contact_explore", 240);
+    // Few draws per slot and 4 cm cells: the mug's cells are soon known, and a slot's draws, its
+    // last (a fresh prior sample) included, often find only known cells.
+    c.explore.tries = 2;
+    c.cell_size = 0.04;
+    c.explore.robust_fallback = fallback;
+    pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
+    const auto cell = [&](const Eigen::Vector3d& p) { return pipeline::position_cell(p, c.cell_size); };
+    std::set<pipeline::PositionCell> success, robust;
+    Count n;
+    (void)search.run([&](const pipeline::IterationStats&, std::span<const pipeline::GraspRecord> kept) {
+      for (const auto& r : kept) {
+        const auto k = cell(r.result.descriptor);
+        if (r.generation > 0 && r.result.is_valid && success.contains(k) && !robust.contains(k)) ++n.into_unrobust;
+      }
+      for (const auto& r : kept) {
+        if (r.result.success) success.insert(cell(r.result.descriptor));
+        if (r.result.robust()) robust.insert(cell(r.result.descriptor));
+      }
+      return true;
+    });
+    n.robust_cells = robust.size();
+    return n;
+  };
+  const Count off = count(false), on = count(true);
+  INFO("valid evaluations into cells with a success but no robust one: " << off.into_unrobust << " without, "
+       << on.into_unrobust << " with robust_fallback; robust cells " << off.robust_cells << ", " << on.robust_cells);
+  CHECK(on.into_unrobust > off.into_unrobust);
+}
+
 TEST_CASE("mixture_explore: one prior arm per component, and every component's grasps in one dataset",
           "[pipeline][explore]") {
   const Fixture f;
@@ -246,7 +293,8 @@ TEST_CASE("mixture_explore: one prior arm per component, and every component's g
   CHECK(search.prior().name() == "mixture(contact,approach,antipodal)");
   std::vector<pipeline::GraspRecord> all;
   const auto last = search.run({}, [&](std::span<const pipeline::GraspRecord> b) { all.insert(all.end(), b.begin(), b.end()); });
-  REQUIRE(last.arm_shares.size() == 3 + 3 + 1);
+  // By default each variation arm (3 Gaussians, iso+line) is one arm per component.
+  REQUIRE(last.arm_shares.size() == 3 + 4 * 3);
   CHECK(last.arm_shares[0].first == "prior:contact");
   CHECK(last.arm_shares[1].first == "prior:approach");
   CHECK(last.arm_shares[2].first == "prior:antipodal");
@@ -275,10 +323,8 @@ TEST_CASE("mixture_explore: variation arms per component, a small first batch le
   const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
   auto c = f.config("mixture_explore", 90);
   c.batch_size = 30;
-  c.explore.arms_per_component = true;
-  c.explore.learn_first_batch = true;
-  c.explore.sharpness = 2.0;
-  c.explore.p_min = 0.02;
+  // The defaults since session 22 (arms per component, learn_first_batch, sharpness 2, p_min
+  // 0.02), with a first batch of 12 to see it differ from the batch of 30.
   c.explore.first_batch = 12;
   std::vector<pipeline::IterationStats> per_generation;
   pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
@@ -307,11 +353,18 @@ TEST_CASE("mixture_explore: variation arms per component, a small first batch le
   pipeline::GraspSearch(f.hand, mug, mug_evaluator, c2).run({}, [&](auto r) { b.insert(b.end(), r.begin(), r.end()); });
   REQUIRE(a.size() == b.size());
   for (std::size_t i = 0; i < a.size(); ++i) REQUIRE(a[i].genome == b[i].genome);
+  // Without arms per component (the portfolio up to session 21): one arm per variation.
+  auto whole = c;
+  whole.explore.arms_per_component = false;
+  pipeline::IterationStats whole_last;
+  (void)f.dataset(whole, &whole_last);
+  REQUIRE(whole_last.arm_shares.size() == 3 + 4);
+  CHECK(whole_last.arm_shares.back().first == "iso_line");
   // A single prior has no components to split by: the same run as without.
   auto single = f.config("contact_explore", 60);
-  const auto plain = f.dataset(single);
-  single.explore.arms_per_component = true;
   const auto split = f.dataset(single);
+  single.explore.arms_per_component = false;
+  const auto plain = f.dataset(single);
   REQUIRE(plain.size() == split.size());
   for (std::size_t i = 0; i < plain.size(); ++i) REQUIRE(plain[i].genome == split[i].genome);
   // The floor counts every arm: 15 here, so p_min at most 1 / 15.

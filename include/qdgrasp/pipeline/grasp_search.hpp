@@ -73,19 +73,23 @@ struct Method {
 struct ExploreOptions {
   std::vector<double> sigmas{0.02, 0.1, 0.3};  // one Gaussian-mutation arm each (may be empty)
   bool iso_line = true;                         // an iso+line arm
-  double p_min = 0.05;             // every arm keeps at least this share of a batch
+  // The bandit's defaults since session 22 (docs/results.md "Sharing a batch by what each prior
+  // pays"): measured together on the Panda (banana, bowl, tennis ball) and the Allegro (banana),
+  // to 20,000 valid evaluations; benchmarks/search/session20_explore.yaml repeats the earlier
+  // defaults (p_min 0.05, sharpness 1, no learn_first_batch, first_batch 0, arms_per_component off).
+  double p_min = 0.02;             // every arm keeps at least this share of a batch
   double adaptation = 0.3;         // weight of the last batch in an arm's quality
-  double sharpness = 1.0;          // shares follow quality^sharpness (1: probability matching)
+  double sharpness = 2.0;          // shares follow quality^sharpness (1: probability matching)
   /// Learn the prior arms' qualities from generation 0 (all prior samples), each variation arm
   /// starting at its component's rate (arms_per_component) or else at the best prior arm's; off:
   /// generation 1 is shared evenly by every arm.
-  bool learn_first_batch = false;
+  bool learn_first_batch = true;
   /// Valid evaluations of generation 0 (prior samples), 0 = the batch size: a smaller first
   /// batch lets the bandit share the next one by what the priors bought.
-  std::size_t first_batch = 0;
+  std::size_t first_batch = 30;
   /// With a mixture prior: each variation arm once per component, its parents of that
   /// component, so that the bandit learns which prior's grasps are worth varying.
-  bool arms_per_component = false;
+  bool arms_per_component = true;
   /// Re-draw candidates whose cell is settled (it holds a robust success, or `settled_after`
   /// successes, or is tried out, below) or claimed by a candidate of the same batch.
   bool skip_known_cells = true;
@@ -94,6 +98,10 @@ struct ExploreOptions {
   /// is settled too: tried out.
   std::size_t dead_after = 4;
   std::size_t tries = 32;          // draws per slot before a candidate is taken as it is
+  /// A slot whose every draw lands in a known cell takes, instead of its last draw, its first draw
+  /// into a cell that holds successes but no robust one (tried fewer than `dead_after` times):
+  /// once a region is covered, the draws that would repeat it try for a robust grasp there.
+  bool robust_fallback = false;
   /// Parents among the robust elites (once there are any) rather than among every successful one:
   /// a child inherits its parent's way of holding the object, and with it, often, its robustness.
   /// Measured at 20,000 evaluations (docs/results.md "Robust parents"): robust coverage up by
