@@ -252,8 +252,8 @@ TEST_CASE("Explore: robust_fallback spends the draws that find nothing new on ce
   struct Count {
     std::size_t into_unrobust = 0, robust_cells = 0;
   };
-  const auto count = [&](bool fallback) {
-    auto c = f.config("contact_explore", 240);
+  const auto count = [&](bool fallback, unsigned threads = 1) {
+    auto c = f.config("contact_explore", 240, threads);
     // Few draws per slot and 4 cm cells: the mug's cells are soon known, and a slot's draws, its
     // last (a fresh prior sample) included, often find only known cells.
     c.explore.tries = 2;
@@ -281,6 +281,9 @@ TEST_CASE("Explore: robust_fallback spends the draws that find nothing new on ce
   INFO("valid evaluations into cells with a success but no robust one: " << off.into_unrobust << " without, "
        << on.into_unrobust << " with robust_fallback; robust cells " << off.robust_cells << ", " << on.robust_cells);
   CHECK(on.into_unrobust > off.into_unrobust);
+  const Count two_threads = count(true, 2);  // the fallback is decided as the batch is drawn
+  CHECK(two_threads.into_unrobust == on.into_unrobust);
+  CHECK(two_threads.robust_cells == on.robust_cells);
 }
 
 TEST_CASE("mixture_explore: one prior arm per component, and every component's grasps in one dataset",
