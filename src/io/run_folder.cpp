@@ -180,12 +180,11 @@ nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& c
 std::uint64_t run_key(const RunConfig& rc) {
   RunConfig keyed = rc;
   keyed.search = rc.search.resolved();  // batch 0 and the method's own batch are one run
-  // Neither changes the results: the thread count (deterministic search), and the budget, which
-  // only decides after which generation the run stops (GraspSearch; it is read nowhere else), so
-  // a run resumed with a larger budget is the prefix of the longer run, then its continuation.
-  keyed.search.threads = 0;
-  keyed.search.budget = 1;
-  return run_key(std::string_view(run_config_yaml(keyed)));
+  // The key of the text config.yaml holds, its thread count and budget left out: neither changes
+  // the results (the search is deterministic; the budget only decides after which generation the
+  // run stops, so a run resumed with a larger budget is the prefix of the longer run, then its
+  // continuation). One function keys both, so a folder's text gives its key back.
+  return run_key_of_recorded_config(run_config_yaml(keyed));
 }
 
 RunResult run_search(const RunConfig& asked, const fs::path& dir, const RunFolderOptions& options,

@@ -485,12 +485,11 @@ struct GraspSearch::Impl {
         counts = bandit.allocate(std::size_t(out.cols()));
       }
       Eigen::Index j = 0;
-      qd::Vector child(dim);
+      qd::Vector child(dim), fallback(dim);
       for (std::size_t a = 0; a < arms; ++a) {
         for (std::size_t c = 0; c < counts[a]; ++c, ++j) {
           std::size_t parent_cell = kNoParent;
-          std::optional<PositionCell> fallback_cell;  // robust_fallback's draw, if one was made
-          qd::Vector fallback(dim);
+          std::optional<PositionCell> fallback_cell;  // robust_fallback's draw (in `fallback`), if made
           std::size_t fallback_parent = kNoParent;
           for (std::size_t t = 0; t < opt.tries; ++t) {
             // A mutation arm whose draws all land in known cells (a small sigma inside a settled
