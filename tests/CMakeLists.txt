@@ -182,6 +182,14 @@ if(TARGET qdgrasp)
   endif()
 endif()
 
+# The benchmark scripts that judge the search (benchmarks/search/targets.py: issue 14's targets)
+# on run folders made by hand, with the standard library only.
+find_program(QDGRASP_BENCH_PYTHON python3)
+if(QDGRASP_BENCH_PYTHON)
+  add_test(NAME benchmark_targets_script
+    COMMAND ${QDGRASP_BENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/test_targets.py)
+endif()
+
 # The fuzz targets' seeds and every input a fuzzer found (tests/fuzz/regressions/<target>/),
 # replayed by the same harnesses without libFuzzer: a crash or an error that is not a
 # qdgrasp::Error fails the test (tests/fuzz/README.md).

@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""Issue 14's targets, checked on run folders: does each explore run beat the best of the paper's
+methods run beside it (same hand, object and seed)?
+
+Every run folder (`qdgrasp run ... --out DIR`) is placed by its config.yaml (hand, object,
+method, seed); runs of the paper's methods (benchmarks/paper/paper_suite.py METHODS, fresh random
+baselines) are the yardstick, runs of qdgrasp's explore methods are checked against them. Coverage
+is the seed's measure of the seed's S_G (`--references DIR/<hand>/<object>.csv`, COM frame, 1 cm
+rounded positions, set semantics); robust coverage the same over fitness-2 successes and the
+fitness-2 part of S_G. Curves are read between generation ends linearly from (0, 0), as the paper
+suite's tables are (`paper_suite.interpolate`), so that runs with other batch sizes compare at one
+count of valid evaluations.
+
+For each explore run, against the best paper run at each budget (not one paper method for all):
+
+  ratio B      cvg(explore) / max over paper runs of cvg at B valid evaluations (target >= 1.3 at
+               2,000, 5,000 and 20,000);
+  min ratio    the smallest such ratio on the grid 500, 1,000, ..., 20,000, as far as the explore
+               run and every paper run reached (target >= 1: never below from 500);
+  robust B     the same ratio for robust coverage (target: >= the coverage ratio at 2,000, 5,000
+               and 20,000);
+  sooner       the paper run with the best coverage at 20,000: its CPU seconds to its first
+               generation end at or past 20,000, over the explore run's CPU seconds to its first
+               generation end at that coverage (target >= 2). CPU seconds rather than wall
+               seconds because runs here share cores with others (one thread per run); the wall
+               ratio is printed beside it.
+
+A budget some run of the group did not reach is left out ("-"), and a target whose budgets are all
+missing is "not measured", never a pass.
+
+  python3 benchmarks/search/targets.py --references ../shared/reference_sets runs/*/
+
+Only the standard library.
+"""
+import argparse
+import csv
+import os
+import re
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "paper"))
+from paper_suite import COM_AXES, METHODS, interpolate, position_key  # noqa: E402
+import compare_runs  # noqa: E402  (beside this script)
+
+PAPER_METHODS = [m for m in METHODS if not m.endswith("_explore")]
+HEADLINE = (500, 1000, 2000, 5000, 10000, 20000)
+RATIO_BUDGETS = (2000, 5000, 20000)  # the budgets of the 1.3x and robust targets
+GRID_STEP = 500  # "never below ... from 500": the curves are compared every 500 valid evaluations
+TIME_BUDGET = 20000
+
+
+def read_config(run_dir):
+    """hand, object, method, seed from config.yaml's top-level lines (no YAML library needed:
+    qdgrasp writes them as `key: value`)."""
+    out = {}
+    path = os.path.join(run_dir, "config.yaml")
+    if not os.path.isfile(path):
+        raise SystemExit("%s: not a run folder (no config.yaml)" % run_dir)
+    with open(path) as f:
+        for line in f:
+            m = re.match(r"^(hand|object|method|seed): *(.*)$", line.rstrip("\n"))
+            if m:
+                out[m.group(1)] = m.group(2).strip().strip('"')
+    missing = [k for k in ("hand", "object", "method", "seed") if k not in out]
+    if missing:
+        raise SystemExit("%s/config.yaml: no top-level %s" % (run_dir, ", ".join(missing)))
+    return out
+
+
+def read_reference(path):
+    """(rounded positions of S_G, those of its robust part)."""
+    keys, robust, _ = compare_runs.read_reference(path)
+    return keys, robust
+
+
+def read_curves(run_dir, keys, robust_keys):
+    """[(valid evaluations, cvg, robust cvg, cpu s, wall s)] at every generation end."""
+    new_by_generation = {}
+    with open(os.path.join(run_dir, "grasps.csv")) as f:
+        for row in csv.DictReader(f):
+            if row["success"] == "1":
+                k = position_key(row, COM_AXES)
+                entry = new_by_generation.setdefault(int(row["generation"]), (set(), set()))
+                entry[0].add(k)
+                if int(float(row["fitness"])) >= 2:
+                    entry[1].add(k)
+    found, found_robust, out = set(), set(), []
+    with open(os.path.join(run_dir, "stats.csv")) as f:
+        for r in csv.DictReader(f):
+            cells, robust_cells = new_by_generation.get(int(r["generation"]), (set(), set()))
+            found |= cells & keys
+            found_robust |= robust_cells & robust_keys
+            out.append((int(r["evaluations"]), len(found) / len(keys), len(found_robust) / max(len(robust_keys), 1),
+                        float(r["cpu_seconds"]), float(r["wall_seconds"])))
+    return out
+
+
+def at(curve, budget, column):
+    """A curve's `column` (1: cvg, 2: robust cvg) at `budget` valid evaluations, None past its end."""
+    if not curve or curve[-1][0] < budget:
+        return None
+    return interpolate([(row[0], row[column]) for row in curve], budget)
+
+
+def ratio(a, b):
+    if a is None or b is None:
+        return None
+    return a / b if b > 0 else (float("inf") if a > 0 else 1.0)
+
+
+def best_paper(paper, budget, column):
+    """(value, run name) of the best paper run at `budget`, None if a paper run did not reach it:
+    a paper method that stopped early must not make the yardstick look lower than it is."""
+    values = [(at(curve, budget, column), name) for name, curve in paper.items()]
+    if not values or any(v is None for v, _ in values):
+        return None
+    return max(values)
+
+
+def time_sooner(explore_curve, paper):
+    """(cpu ratio, wall ratio, paper run name, level) for the paper run best at TIME_BUDGET."""
+    best = best_paper(paper, TIME_BUDGET, 1)
+    if best is None:
+        return None
+    _, name = best
+    goal = next(row for row in paper[name] if row[0] >= TIME_BUDGET)
+    hit = next((row for row in explore_curve if row[1] >= goal[1]), None)
+    if hit is None:
+        return (0.0, 0.0, name, goal[1])
+    return (goal[3] / hit[3], goal[4] / hit[4], name, goal[1])
+
+
+def fmt(x, spec="%.2fx"):
+    return "-" if x is None else spec % x
+
+
+def verdict(values, test):
+    values = [v for v in values if v is not None]
+    if not values:
+        return "not measured"
+    return "met" if all(test(v) for v in values) else "NOT met"
+
+
+def check_group(explore, paper):
+    """One row per explore run: its ratios against the best paper run of its group."""
+    rows = []
+    paper_end = min(curve[-1][0] for curve in paper.values())
+    for name, curve in sorted(explore.items()):
+        grid = list(range(GRID_STEP, min(curve[-1][0], paper_end, TIME_BUDGET) + 1, GRID_STEP))
+        cvg = {b: ratio(at(curve, b, 1), (best_paper(paper, b, 1) or (None,))[0]) for b in HEADLINE}
+        rob = {b: ratio(at(curve, b, 2), (best_paper(paper, b, 2) or (None,))[0]) for b in RATIO_BUDGETS}
+        along = [ratio(at(curve, b, 1), (best_paper(paper, b, 1) or (None,))[0]) for b in grid]
+        along = [r for r in along if r is not None]
+        low = min(zip(along, grid)) if along else None
+        rows.append({"run": name, "cvg": cvg, "robust": rob, "min": low, "time": time_sooner(curve, paper)})
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+", help="run folders (paper methods and explore methods)")
+    ap.add_argument("--references", required=True, help="folder of S_G CSVs: <hand>/<object>.csv")
+    args = ap.parse_args()
+
+    groups = {}
+    for run in args.runs:
+        config = read_config(run)
+        key = (config["hand"], config["object"], config["seed"])
+        kind = "explore" if config["method"].endswith("_explore") else "paper"
+        if config["method"] not in METHODS:
+            raise SystemExit("%s/config.yaml: method %r is not one of the paper suite's" % (run, config["method"]))
+        groups.setdefault(key, {"explore": {}, "paper": {}})[kind][os.path.basename(os.path.normpath(run))] = run
+
+    print("| hand | object | seed | explore run | paper runs | cvg ratio at %s | min ratio from 500 (at) | "
+          "robust ratio at 2k / 5k / 20k | sooner (CPU, wall; to whose 20k cvg) |"
+          % " / ".join("%dk" % (b // 1000) if b >= 1000 else str(b) for b in HEADLINE))
+    print("|---|---|---|---|---|---|---|---|---|")
+    verdicts = {"1.3x at 2k / 5k / 20k": [], "never below from 500": [], "robust gain >= cvg gain": [],
+                "2x sooner": []}
+    for (hand, obj, seed), runs in sorted(groups.items()):
+        if not runs["explore"] or not runs["paper"]:
+            print("| %s | %s | %s | %s | %s | (no %s run to compare with) | | | |"
+                  % (hand, obj, seed, ", ".join(sorted(runs["explore"])) or "-", ", ".join(sorted(runs["paper"])) or "-",
+                     "paper" if not runs["paper"] else "explore"))
+            continue
+        reference = os.path.join(args.references, hand, obj + ".csv")
+        if not os.path.exists(reference):
+            raise SystemExit("--references: no S_G for %s / %s (%s)" % (hand, obj, reference))
+        keys, robust_keys = read_reference(reference)
+        explore = {n: read_curves(d, keys, robust_keys) for n, d in runs["explore"].items()}
+        paper = {n: read_curves(d, keys, robust_keys) for n, d in runs["paper"].items()}
+        rows = check_group(explore, paper)
+        for row in rows:
+            t = row["time"]
+            print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                hand, obj, seed, row["run"], ", ".join(sorted(runs["paper"])),
+                " / ".join(fmt(row["cvg"][b]) for b in HEADLINE),
+                "-" if row["min"] is None else "%.2fx (%d)" % row["min"],
+                " / ".join(fmt(row["robust"][b]) for b in RATIO_BUDGETS),
+                "-" if t is None else "%.2fx, %.2fx (%s, %.3f)" % t))
+            verdicts["1.3x at 2k / 5k / 20k"].append((row["run"], [row["cvg"][b] for b in RATIO_BUDGETS],
+                                                     lambda v: v >= 1.3))
+            verdicts["never below from 500"].append((row["run"], [row["min"] and row["min"][0]], lambda v: v >= 1.0))
+            verdicts["robust gain >= cvg gain"].append(
+                (row["run"], [None if row["robust"][b] is None or row["cvg"][b] is None else
+                              row["robust"][b] - row["cvg"][b] for b in RATIO_BUDGETS], lambda v: v >= -1e-12))
+            verdicts["2x sooner"].append((row["run"], [t and t[0]], lambda v: v >= 2.0))
+    print("\nTargets, per explore run (a budget no run of the group reached is not counted):")
+    for target, entries in verdicts.items():
+        print("- %s: %s" % (target, "; ".join("%s %s" % (run, verdict(values, test)) for run, values, test in entries)
+                            or "no explore run with paper runs beside it"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
