@@ -101,7 +101,9 @@ struct ExploreOptions {
   /// A slot whose every draw lands in a known cell takes, instead of its last draw, its first draw
   /// into a cell that holds successes but no robust one (tried fewer than `dead_after` times):
   /// once a region is covered, the draws that would repeat it try for a robust grasp there.
-  bool robust_fallback = false;
+  /// The default since session 23: measured at 20,000 evaluations on the Panda's banana, bowl and
+  /// tennis ball and the Allegro's banana and tennis ball (docs/results.md).
+  bool robust_fallback = true;
   /// Parents among the robust elites (once there are any) rather than among every successful one:
   /// a child inherits its parent's way of holding the object, and with it, often, its robustness.
   /// Measured at 20,000 evaluations (docs/results.md "Robust parents"): robust coverage up by

@@ -1,0 +1,5 @@
+# The explore methods as they were in session 22 ("defaults" in docs/results.md's section "The
+# defaults since session 22"): qdgrasp run ... --config this-file repeats those runs. Since
+# session 23 robust_fallback is on by default.
+explore:
+  robust_fallback: false     # a slot whose draws find only known cells takes its last draw
