@@ -26,7 +26,10 @@ For each explore run, against the best paper run at each budget (not one paper m
                ratio is printed beside it.
 
 A budget some run of the group did not reach is left out ("-"), and a target whose budgets are all
-missing is "not measured", never a pass.
+missing is "not measured", never a pass. A second table gives each group's ceiling: the ratio a
+search would reach if every valid evaluation were a success at a new position of S_G
+(min(1, B / |S_G|) over the best paper run's cvg), which says where a target is out of reach of
+any search that counts its budget in valid evaluations.
 
   python3 benchmarks/search/targets.py --references ../shared/reference_sets runs/*/
 
@@ -156,6 +159,15 @@ def check_group(explore, paper):
     return rows
 
 
+def ceiling(reference_size, paper, budget):
+    """The largest ratio any search can reach at `budget` over the best paper run: every valid
+    evaluation a success at a new position of S_G covers min(|S_G|, budget) of its positions."""
+    best = best_paper(paper, budget, 1)
+    if best is None or best[0] <= 0:
+        return None
+    return min(1.0, budget / reference_size) / best[0]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="run folders (paper methods and explore methods)")
@@ -175,6 +187,7 @@ def main():
           "robust ratio at 2k / 5k / 20k | sooner (CPU, wall; to whose 20k cvg) |"
           % " / ".join("%dk" % (b // 1000) if b >= 1000 else str(b) for b in HEADLINE))
     print("|---|---|---|---|---|---|---|---|---|")
+    ceilings = []
     verdicts = {"1.3x at 2k / 5k / 20k": [], "never below from 500": [], "robust gain >= cvg gain": [],
                 "2x sooner": []}
     for (hand, obj, seed), runs in sorted(groups.items()):
@@ -190,6 +203,7 @@ def main():
         explore = {n: read_curves(d, keys, robust_keys) for n, d in runs["explore"].items()}
         paper = {n: read_curves(d, keys, robust_keys) for n, d in runs["paper"].items()}
         rows = check_group(explore, paper)
+        ceilings.append((hand, obj, seed, len(keys), [ceiling(len(keys), paper, b) for b in (500,) + RATIO_BUDGETS]))
         for row in rows:
             t = row["time"]
             print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
@@ -205,6 +219,12 @@ def main():
                 (row["run"], [None if row["robust"][b] is None or row["cvg"][b] is None else
                               row["robust"][b] - row["cvg"][b] for b in RATIO_BUDGETS], lambda v: v >= -1e-12))
             verdicts["2x sooner"].append((row["run"], [t and t[0]], lambda v: v >= 2.0))
+    print("\nThe ceiling: the ratio over the best paper run that a search would reach if every valid "
+          "evaluation were a success at a new position of S_G:")
+    print("| hand | object | seed | S_G positions | at 500 / 2k / 5k / 20k |")
+    print("|---|---|---|---|---|")
+    for hand, obj, seed, size, values in ceilings:
+        print("| %s | %s | %s | %d | %s |" % (hand, obj, seed, size, " / ".join(fmt(v) for v in values)))
     print("\nTargets, per explore run (a budget no run of the group reached is not counted):")
     for target, entries in verdicts.items():
         print("- %s: %s" % (target, "; ".join("%s %s" % (run, verdict(values, test)) for run, values, test in entries)

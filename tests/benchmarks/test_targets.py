@@ -108,6 +108,10 @@ class Targets(unittest.TestCase):
         self.assertIn("never below from 500: explore met", out)
         self.assertIn("2x sooner: explore met", out)
         self.assertIn("robust gain >= cvg gain: explore met", out)
+        # Ceiling: at 2,000 evaluations every one a new S_G position covers 2000 / 400 -> all of S_G
+        # (1.0) against the paper run's 0.04: 25x; at 500, 500 / 400 -> 1.0 against 0.01: 100x.
+        self.assertIn("| panda_2f | banana | 0 | 400 | 100.00x / 25.00x / 10.00x / 2.50x |", out)
+        self.assertAlmostEqual(targets.ceiling(len(keys), {"paper": curve_p}, 20000), 2.5)
 
     def test_missed_targets_are_reported(self):
         paper = write_run(self.root, "paper", "contact_rand", linear_run(4, 500, 20000, lambda i: 2))
