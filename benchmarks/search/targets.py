@@ -36,16 +36,14 @@ any search that counts its budget in valid evaluations.
 Only the standard library.
 """
 import argparse
-import csv
 import os
 import re
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "paper"))
-from paper_suite import COM_AXES, METHODS, interpolate, position_key  # noqa: E402
+from paper_suite import METHODS, interpolate  # noqa: E402
 import compare_runs  # noqa: E402  (beside this script)
 
-PAPER_METHODS = [m for m in METHODS if not m.endswith("_explore")]
 HEADLINE = (500, 1000, 2000, 5000, 10000, 20000)
 RATIO_BUDGETS = (2000, 5000, 20000)  # the budgets of the 1.3x and robust targets
 GRID_STEP = 500  # "never below ... from 500": the curves are compared every 500 valid evaluations
@@ -77,24 +75,20 @@ def read_reference(path):
 
 
 def read_curves(run_dir, keys, robust_keys):
-    """[(valid evaluations, cvg, robust cvg, cpu s, wall s)] at every generation end."""
-    new_by_generation = {}
-    with open(os.path.join(run_dir, "grasps.csv")) as f:
-        for row in csv.DictReader(f):
-            if row["success"] == "1":
-                k = position_key(row, COM_AXES)
-                entry = new_by_generation.setdefault(int(row["generation"]), (set(), set()))
-                entry[0].add(k)
-                if int(float(row["fitness"])) >= 2:
-                    entry[1].add(k)
+    """[(valid evaluations, cvg, robust cvg, cpu s, wall s)] at every generation end, from
+    compare_runs' readers of grasps.csv and stats.csv."""
+    by_generation = {}
+    for generation, _, k, robust in compare_runs.read_successes(run_dir):
+        cells, robust_cells = by_generation.setdefault(generation, (set(), set()))
+        cells.add(k)
+        if robust:
+            robust_cells.add(k)
     found, found_robust, out = set(), set(), []
-    with open(os.path.join(run_dir, "stats.csv")) as f:
-        for r in csv.DictReader(f):
-            cells, robust_cells = new_by_generation.get(int(r["generation"]), (set(), set()))
-            found |= cells & keys
-            found_robust |= robust_cells & robust_keys
-            out.append((int(r["evaluations"]), len(found) / len(keys), len(found_robust) / max(len(robust_keys), 1),
-                        float(r["cpu_seconds"]), float(r["wall_seconds"])))
+    for evaluations, wall, cpu, _, generation in compare_runs.read_stats(run_dir):
+        cells, robust_cells = by_generation.get(generation, (set(), set()))
+        found |= cells & keys
+        found_robust |= robust_cells & robust_keys
+        out.append((evaluations, len(found) / len(keys), len(found_robust) / max(len(robust_keys), 1), cpu, wall))
     return out
 
 
@@ -177,10 +171,10 @@ def main():
     groups = {}
     for run in args.runs:
         config = read_config(run)
-        key = (config["hand"], config["object"], config["seed"])
-        kind = "explore" if config["method"].endswith("_explore") else "paper"
         if config["method"] not in METHODS:
             raise SystemExit("%s/config.yaml: method %r is not one of the paper suite's" % (run, config["method"]))
+        key = (config["hand"], config["object"], config["seed"])
+        kind = "explore" if config["method"].endswith("_explore") else "paper"
         groups.setdefault(key, {"explore": {}, "paper": {}})[kind][os.path.basename(os.path.normpath(run))] = run
 
     print("| hand | object | seed | explore run | paper runs | cvg ratio at %s | min ratio from 500 (at) | "
