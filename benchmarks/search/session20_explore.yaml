@@ -2,7 +2,7 @@
 # tables before "Sharing a batch by what each prior pays"): qdgrasp run ... --config this-file
 # repeats those runs. Since session 22 the defaults are the "fb30" settings measured there
 # (arms per component, p_min 0.02, sharpness 2, learn_first_batch, first batch of 30), and since
-# session 23 robust_fallback is on.
+# session 23 robust_fallback is on, and since session 24 resample_missing.
 explore:
   arms_per_component: false  # one arm per variation, parents from every component
   p_min: 0.05                # every arm keeps at least 5% of a batch
@@ -10,3 +10,4 @@ explore:
   learn_first_batch: false   # generation 1 shared evenly
   first_batch: 0             # generation 0: a whole batch of prior samples
   robust_fallback: false     # a slot whose draws find only known cells takes its last draw
+  resample_missing: false    # re-sampling asks whole batches and drops the extra valid grasps

@@ -248,24 +248,39 @@ struct GraspSearch::Impl {
   /// Asks `ask(out, valid_in_last_round)` for batches until `size` (0: `batch_size`) valid grasps
   /// are collected (protocol 10.4); the first round is told `size`. `repeats`: see evaluate().
   /// `seen`, when given, is shown every evaluated record, valid or not.
+  /// The paper's methods (protocol 10.4) ask a whole batch every round and drop the valid grasps
+  /// beyond `size`. With `missing_only` (ExploreOptions::resample_missing) a round after the first
+  /// asks only about as many as are missing at the valid rate of the rounds so far (at least the
+  /// missing count, at most `size`), and every valid grasp is kept, so the batch may exceed `size`
+  /// by a few: none is simulated for nothing (the truncated ones were 12.5% of the valid
+  /// simulations of a Panda / banana mixture_explore run, successes among them).
   template <typename Ask>
   std::vector<GraspRecord> valid_batch(Ask&& ask, std::size_t generation, Repeats* repeats = nullptr,
-                                       const std::function<void(const GraspRecord&)>& seen = {}, std::size_t size = 0) {
+                                       const std::function<void(const GraspRecord&)>& seen = {}, std::size_t size = 0,
+                                       bool missing_only = false) {
     const std::size_t n = size > 0 ? size : config.batch_size;
     std::vector<GraspRecord> valid;
     qd::Matrix genomes(dim, Eigen::Index(n));
     std::size_t valid_in_last_round = n;
+    std::size_t asked = 0;
     for (std::size_t round = 0; valid.size() < n; ++round) {
       QDGRASP_THROW_UNLESS(round < config.max_resample_rounds, "method ", config.method.name, ": no more than ",
                            valid.size(), " valid grasps in ", round, " batches of ", n,
                            " (the prior rarely gives a pose that does not overlap the object)");
+      if (missing_only && round > 0) {
+        const std::size_t missing = n - valid.size();
+        std::size_t m = n;  // no valid grasp yet: the rate is unknown
+        if (!valid.empty()) m = std::clamp((missing * asked + valid.size() - 1) / valid.size(), missing, n);
+        genomes.resize(dim, Eigen::Index(m));
+      }
       ask(genomes, valid_in_last_round);
+      asked += std::size_t(genomes.cols());
       valid_in_last_round = 0;
       for (auto& r : evaluate(genomes, generation, repeats)) {
         if (seen) seen(r);
         if (!r.result.is_valid) continue;
         ++valid_in_last_round;
-        if (valid.size() < n) valid.push_back(std::move(r));
+        if (missing_only || valid.size() < n) valid.push_back(std::move(r));
       }
       if (!config.resample_invalid) break;
     }
@@ -562,7 +577,7 @@ struct GraspSearch::Impl {
       // Generation 0 may be smaller (first_batch): the bandit starts learning sooner.
       const std::size_t size =
           stats.generation == 0 && opt.first_batch > 0 ? std::min(opt.first_batch, config.batch_size) : 0;
-      auto batch = valid_batch(ask, stats.generation, nullptr, seen, size);
+      auto batch = valid_batch(ask, stats.generation, nullptr, seen, size, opt.resample_missing);
       const auto t0 = std::chrono::steady_clock::now();
       // What each child bought: the first success of its cell, the first robust success there.
       for (const auto& r : batch) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "qdgrasp/eval/bullet_evaluator.hpp"
@@ -73,18 +74,29 @@ TEST_CASE("A method's own batch when none is given: the paper's 500, 100 for the
     CHECK(c.resolved().batch_size == 30);  // a batch given is kept
   }
   // A search with the default batch runs it: generation 0 of explore.first_batch (30) prior
-  // samples, then generations of 100 valid evaluations.
+  // samples, then generations of 100 valid evaluations; exactly so with the paper's re-sampling,
+  // at least so with resample_missing (it keeps the valid grasps of a round beyond the batch).
   const Fixture f;
-  auto c = f.config("contact_explore", 31);
-  c.batch_size = 0;
-  pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
-  std::vector<std::size_t> evaluations;
-  const auto last = search.run([&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord>) {
-    evaluations.push_back(s.evaluations);
-    return true;
-  });
-  CHECK(evaluations == std::vector<std::size_t>{30, 130});
-  CHECK(last.evaluations == 130);
+  for (const bool missing_only : {false, true}) {
+    auto c = f.config("contact_explore", 31);
+    c.batch_size = 0;
+    c.explore.resample_missing = missing_only;
+    pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
+    std::vector<std::size_t> evaluations;
+    const auto last = search.run([&](const pipeline::IterationStats& s, std::span<const pipeline::GraspRecord>) {
+      evaluations.push_back(s.evaluations);
+      return true;
+    });
+    INFO("resample_missing " << missing_only);
+    REQUIRE(evaluations.size() == 2);
+    if (!missing_only) {
+      CHECK(evaluations == std::vector<std::size_t>{30, 130});
+    } else {
+      CHECK(evaluations[0] >= 30);
+      CHECK(evaluations[1] - evaluations[0] >= 100);
+    }
+    CHECK(last.evaluations == evaluations.back());
+  }
 }
 
 TEST_CASE("The behaviour grid: cube of hand + object sides around the object, 1 cm voxels", "[pipeline]") {
@@ -284,6 +296,39 @@ TEST_CASE("Explore: robust_fallback spends the draws that find nothing new on ce
   const Count two_threads = count(true, 2);  // the fallback is decided as the batch is drawn
   CHECK(two_threads.into_unrobust == on.into_unrobust);
   CHECK(two_threads.robust_cells == on.robust_cells);
+}
+
+TEST_CASE("Explore: resample_missing simulates no valid grasp it does not keep", "[pipeline][explore]") {
+  const Fixture f;
+  // Valid evaluations simulated (every re-sampling round's) against those the search kept and
+  // counted; the builtin box's contact prior overlaps often, so batches are re-sampled.
+  struct Count {
+    std::size_t simulated_valid = 0, kept = 0, rounds_over_one = 0;
+  };
+  const auto count = [&](bool missing_only, unsigned threads = 1) {
+    auto c = f.config("contact_explore", 150, threads);
+    c.explore.resample_missing = missing_only;
+    pipeline::GraspSearch search(f.hand, f.object, f.evaluator, c);
+    Count n;
+    std::map<std::size_t, std::size_t> rounds;  // evaluate() calls per generation
+    const auto stats = search.run({}, [&](std::span<const pipeline::GraspRecord> evaluated) {
+      if (!evaluated.empty()) ++rounds[evaluated.front().generation];
+      for (const auto& r : evaluated) n.simulated_valid += r.result.is_valid ? 1 : 0;
+    });
+    n.kept = stats.evaluations;
+    for (const auto& [g, k] : rounds) n.rounds_over_one += k > 1 ? 1 : 0;
+    return n;
+  };
+  const Count off = count(false), on = count(true);
+  INFO("valid simulations / kept: " << off.simulated_valid << " / " << off.kept << " whole batches, "
+       << on.simulated_valid << " / " << on.kept << " only the missing ones");
+  REQUIRE(off.rounds_over_one > 0);  // the test needs re-sampling
+  CHECK(off.simulated_valid > off.kept);
+  CHECK(on.simulated_valid == on.kept);
+  CHECK(on.kept >= 150);
+  const Count two_threads = count(true, 2);
+  CHECK(two_threads.simulated_valid == on.simulated_valid);
+  CHECK(two_threads.kept == on.kept);
 }
 
 TEST_CASE("mixture_explore: one prior arm per component, and every component's grasps in one dataset",

@@ -104,6 +104,11 @@ struct ExploreOptions {
   /// The default since session 23: measured at 20,000 evaluations on the Panda's banana, bowl and
   /// tennis ball and the Allegro's banana and tennis ball (docs/results.md).
   bool robust_fallback = true;
+  /// Re-sampling (protocol 10.4) asks, after a batch's first round, only about as many
+  /// candidates as are missing and keeps every valid one (a batch may exceed its size by a few);
+  /// off, as the paper's methods: whole batches, the valid grasps beyond the batch dropped.
+  /// The default since session 24 (docs/results.md "Re-sampling only what is missing").
+  bool resample_missing = true;
   /// Parents among the robust elites (once there are any) rather than among every successful one:
   /// a child inherits its parent's way of holding the object, and with it, often, its robustness.
   /// Measured at 20,000 evaluations (docs/results.md "Robust parents"): robust coverage up by

@@ -1,0 +1,5 @@
+# The explore methods as they were in session 23 (docs/results.md "The targets by script"):
+# qdgrasp run ... --config this-file repeats those runs. Since session 24 resample_missing is on
+# by default (docs/qd-core.md "Re-sampling only what is missing").
+explore:
+  resample_missing: false    # re-sampling asks whole batches and drops the extra valid grasps
