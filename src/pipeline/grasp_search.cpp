@@ -265,7 +265,7 @@ struct GraspSearch::Impl {
     std::size_t asked = 0;
     for (std::size_t round = 0; valid.size() < n; ++round) {
       QDGRASP_THROW_UNLESS(round < config.max_resample_rounds, "method ", config.method.name, ": no more than ",
-                           valid.size(), " valid grasps in ", round, " batches of ", n,
+                           valid.size(), " valid grasps in ", round, " batches of up to ", n,
                            " (the prior rarely gives a pose that does not overlap the object)");
       if (missing_only && round > 0) {
         const std::size_t missing = n - valid.size();
