@@ -25,6 +25,11 @@ For each explore run, against the best paper run at each budget (not one paper m
                seconds because runs here share cores with others (one thread per run); the wall
                ratio is printed beside it.
 
+A third table, for each hand, object and explore method run with two or more seeds, gives the same
+coverage and robust ratios between means over the seeds (each paper method averaged over the same
+seeds, the best mean taken), as papers report a method over seeds; the verdicts are the per-seed
+table's, the stricter reading.
+
 A budget some run of the group did not reach is left out ("-"), and a target whose budgets are all
 missing is "not measured", never a pass. A second table gives each group's ceiling: the ratio a
 search would reach if every valid evaluation were a success at a new position of S_G
@@ -162,15 +167,63 @@ def ceiling(reference_size, paper, budget):
     return min(1.0, budget / reference_size) / best[0]
 
 
+def mean(values):
+    return None if not values or any(v is None for v in values) else sum(values) / len(values)
+
+
+def over_seeds(curves, budget, column):
+    """{(kind, method): mean over seeds of the curves' `column` at `budget`}, per (hand, object):
+    `curves` maps (kind, method) to {seed: curve}. A method is averaged over the seeds every
+    explore method of the pair was run with, and left out when it lacks one of them or one of its
+    runs did not reach `budget`."""
+    seeds = set()
+    for (kind, _), by_seed in curves.items():
+        if kind == "explore":
+            seeds |= set(by_seed)
+    out = {}
+    for key, by_seed in curves.items():
+        if not seeds <= set(by_seed):
+            continue
+        out[key] = mean([at(by_seed[s], budget, column) for s in sorted(seeds)])
+    return out, sorted(seeds)
+
+
+def seed_means(pairs):
+    """One row per (hand, object, explore method) run with 2 or more seeds: the mean over seeds of
+    its cvg at each budget over the best of the paper methods' means (each paper method averaged
+    over the same seeds), as papers report a method over seeds; the per-seed table above is the
+    stricter reading."""
+    rows = []
+    for (hand, obj), curves in sorted(pairs.items()):
+        explore = sorted(m for kind, m in curves if kind == "explore")
+        for method in explore:
+            cvg, rob, seeds = {}, {}, []
+            for column, budgets, into in ((1, HEADLINE, cvg), (2, RATIO_BUDGETS, rob)):
+                for b in budgets:
+                    means, seeds = over_seeds({k: v for k, v in curves.items()
+                                               if k[0] == "paper" or k == ("explore", method)}, b, column)
+                    paper = [v for (kind, _), v in means.items() if kind == "paper"]
+                    if len(seeds) < 2 or not paper or any(v is None for v in paper):
+                        into[b] = None
+                        continue
+                    into[b] = ratio(means.get(("explore", method)), max(paper))
+            if len(seeds) >= 2:
+                papers = sorted(m for (kind, m), by_seed in curves.items()
+                                if kind == "paper" and set(seeds) <= set(by_seed))
+                rows.append((hand, obj, method, seeds, papers, cvg, rob))
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="run folders (paper methods and explore methods)")
     ap.add_argument("--references", required=True, help="folder of S_G CSVs: <hand>/<object>.csv")
     args = ap.parse_args()
 
-    groups = {}
+    groups, methods, pairs = {}, {}, {}
     for run in args.runs:
         config = read_config(run)
+        methods[run] = config["method"]
         if config["method"] not in METHODS:
             raise SystemExit("%s/config.yaml: method %r is not one of the paper suite's" % (run, config["method"]))
         key = (config["hand"], config["object"], config["seed"])
@@ -196,6 +249,9 @@ def main():
         keys, robust_keys = read_reference(reference)
         explore = {n: read_curves(d, keys, robust_keys) for n, d in runs["explore"].items()}
         paper = {n: read_curves(d, keys, robust_keys) for n, d in runs["paper"].items()}
+        for kind, named in (("explore", explore), ("paper", paper)):
+            for n, curve in named.items():
+                pairs.setdefault((hand, obj), {}).setdefault((kind, methods[runs[kind][n]]), {})[seed] = curve
         rows = check_group(explore, paper)
         ceilings.append((hand, obj, seed, len(keys), [ceiling(len(keys), paper, b) for b in (500,) + RATIO_BUDGETS]))
         for row in rows:
@@ -219,6 +275,17 @@ def main():
     print("|---|---|---|---|---|")
     for hand, obj, seed, size, values in ceilings:
         print("| %s | %s | %s | %d | %s |" % (hand, obj, seed, size, " / ".join(fmt(v) for v in values)))
+    means = seed_means(pairs)
+    if means:
+        print("\nOver seeds: each method's mean cvg over the seeds, the explore method's over the best paper "
+              "method's (each paper method averaged over the same seeds):")
+        print("| hand | object | explore method | seeds | paper methods | cvg ratio at %s | robust ratio at 2k / 5k / 20k |"
+              % " / ".join("%dk" % (b // 1000) if b >= 1000 else str(b) for b in HEADLINE))
+        print("|---|---|---|---|---|---|---|")
+        for hand, obj, method, seeds, papers, cvg, rob in means:
+            print("| %s | %s | %s | %s | %s | %s | %s |" % (
+                hand, obj, method, ", ".join(seeds), ", ".join(papers),
+                " / ".join(fmt(cvg[b]) for b in HEADLINE), " / ".join(fmt(rob[b]) for b in RATIO_BUDGETS)))
     print("\nTargets, per explore run (a budget no run of the group reached is not counted):")
     for target, entries in verdicts.items():
         print("- %s: %s" % (target, "; ".join("%s %s" % (run, verdict(values, test)) for run, values, test in entries)

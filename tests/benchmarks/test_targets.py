@@ -145,6 +145,26 @@ class Targets(unittest.TestCase):
         rc, out, err = run_script(self.root, paper, explore, other)
         self.assertIn("(no paper run to compare with)", out)
 
+    def test_means_over_seeds(self):
+        # Seeds 0 and 1 of antipodal_rand (4 positions per 500 each) and of mixture_explore (6 and
+        # 2 per 500: 1.5x and 0.5x per seed, 1.0x in the mean); contact_rand (10 per 500) only on
+        # seed 0, so it is left out of the means (it has no seed 1 to average over) but is the
+        # best paper run of seed 0's group.
+        runs = [write_run(self.root, "ar0", "antipodal_rand", linear_run(4, 500, 20000, lambda i: 2), seed=0),
+                write_run(self.root, "ar1", "antipodal_rand", linear_run(4, 500, 20000, lambda i: 2), seed=1),
+                write_run(self.root, "cr0", "contact_rand", linear_run(10, 500, 20000, lambda i: 2), seed=0),
+                write_run(self.root, "me0", "mixture_explore", linear_run(6, 500, 20000, lambda i: 2), seed=0),
+                write_run(self.root, "me1", "mixture_explore", linear_run(2, 500, 20000, lambda i: 2), seed=1)]
+        rc, out, err = run_script(self.root, *runs)
+        self.assertEqual(rc, 0, err)
+        self.assertIn("| panda_2f | banana | 0 | me0 | ar0, cr0 | 0.60x / 0.60x / 0.60x / 0.60x / 0.60x / 0.60x |", out)
+        self.assertIn("| panda_2f | banana | 1 | me1 | ar1 | 0.50x / 0.50x / 0.50x / 0.50x / 0.50x / 0.50x |", out)
+        self.assertIn("| panda_2f | banana | mixture_explore | 0, 1 | antipodal_rand | "
+                      "1.00x / 1.00x / 1.00x / 1.00x / 1.00x / 1.00x | 1.00x / 1.00x / 1.00x |", out)
+        # One seed only: no mean is printed.
+        rc, out, err = run_script(self.root, runs[0], runs[3])
+        self.assertNotIn("Over seeds", out)
+
     def test_bad_input_names_the_folder(self):
         rc, _, err = run_script(self.root, os.path.join(self.root, "nothing"))
         self.assertNotEqual(rc, 0)
