@@ -167,51 +167,36 @@ def ceiling(reference_size, paper, budget):
     return min(1.0, budget / reference_size) / best[0]
 
 
-def mean(values):
-    return None if not values or any(v is None for v in values) else sum(values) / len(values)
-
-
-def over_seeds(curves, budget, column):
-    """{(kind, method): mean over seeds of the curves' `column` at `budget`}, per (hand, object):
-    `curves` maps (kind, method) to {seed: curve}. A method is averaged over the seeds every
-    explore method of the pair was run with, and left out when it lacks one of them or one of its
-    runs did not reach `budget`."""
-    seeds = set()
-    for (kind, _), by_seed in curves.items():
-        if kind == "explore":
-            seeds |= set(by_seed)
-    out = {}
-    for key, by_seed in curves.items():
-        if not seeds <= set(by_seed):
-            continue
-        out[key] = mean([at(by_seed[s], budget, column) for s in sorted(seeds)])
-    return out, sorted(seeds)
-
-
 def seed_means(pairs):
-    """One row per (hand, object, explore method) run with 2 or more seeds: the mean over seeds of
-    its cvg at each budget over the best of the paper methods' means (each paper method averaged
-    over the same seeds), as papers report a method over seeds; the per-seed table above is the
-    stricter reading."""
+    """One row per (hand, object, explore method) run with 2 or more seeds: the mean over its seeds
+    of its cvg (robust cvg) at each budget over the best of the paper methods' means over the same
+    seeds, as papers report a method over seeds. A paper method lacking one of those seeds is left
+    out; a budget some averaged run did not reach is None. `pairs` maps (hand, object) to
+    {(kind, method): {seed: curve}}."""
+    def mean_at(by_seed, seeds, budget, column):
+        values = [at(by_seed[s], budget, column) for s in seeds]
+        return None if any(v is None for v in values) else sum(values) / len(values)
+
     rows = []
     for (hand, obj), curves in sorted(pairs.items()):
-        explore = sorted(m for kind, m in curves if kind == "explore")
-        for method in explore:
-            cvg, rob, seeds = {}, {}, []
-            for column, budgets, into in ((1, HEADLINE, cvg), (2, RATIO_BUDGETS, rob)):
+        for (kind, method), by_seed in sorted(curves.items()):
+            seeds = sorted(by_seed)
+            if kind != "explore" or len(seeds) < 2:
+                continue
+            papers = sorted(m for (k, m), runs in curves.items() if k == "paper" and set(seeds) <= set(runs))
+            ratios = []
+            for column, budgets in ((1, HEADLINE), (2, RATIO_BUDGETS)):
+                out = {}
                 for b in budgets:
-                    means, seeds = over_seeds({k: v for k, v in curves.items()
-                                               if k[0] == "paper" or k == ("explore", method)}, b, column)
-                    paper = [v for (kind, _), v in means.items() if kind == "paper"]
-                    if len(seeds) < 2 or not paper or any(v is None for v in paper):
-                        into[b] = None
-                        continue
-                    into[b] = ratio(means.get(("explore", method)), max(paper))
-            if len(seeds) >= 2:
-                papers = sorted(m for (kind, m), by_seed in curves.items()
-                                if kind == "paper" and set(seeds) <= set(by_seed))
-                rows.append((hand, obj, method, seeds, papers, cvg, rob))
+                    paper = [mean_at(curves[("paper", m)], seeds, b, column) for m in papers]
+                    out[b] = None if not paper or None in paper else ratio(mean_at(by_seed, seeds, b, column), max(paper))
+                ratios.append(out)
+            rows.append((hand, obj, method, seeds, papers) + tuple(ratios))
     return rows
+
+
+def budget_labels(budgets):
+    return " / ".join("%dk" % (b // 1000) if b >= 1000 else str(b) for b in budgets)
 
 
 def main():
@@ -232,7 +217,7 @@ def main():
 
     print("| hand | object | seed | explore run | paper runs | cvg ratio at %s | min ratio from 500 (at) | "
           "robust ratio at 2k / 5k / 20k | sooner (CPU, wall; to whose 20k cvg) |"
-          % " / ".join("%dk" % (b // 1000) if b >= 1000 else str(b) for b in HEADLINE))
+          % budget_labels(HEADLINE))
     print("|---|---|---|---|---|---|---|---|---|")
     ceilings = []
     verdicts = {"1.3x at 2k / 5k / 20k": [], "never below from 500": [], "robust gain >= cvg gain": [],
@@ -280,7 +265,7 @@ def main():
         print("\nOver seeds: each method's mean cvg over the seeds, the explore method's over the best paper "
               "method's (each paper method averaged over the same seeds):")
         print("| hand | object | explore method | seeds | paper methods | cvg ratio at %s | robust ratio at 2k / 5k / 20k |"
-              % " / ".join("%dk" % (b // 1000) if b >= 1000 else str(b) for b in HEADLINE))
+              % budget_labels(HEADLINE))
         print("|---|---|---|---|---|---|---|")
         for hand, obj, method, seeds, papers, cvg, rob in means:
             print("| %s | %s | %s | %s | %s | %s | %s |" % (
