@@ -78,6 +78,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "resample_missing"}, x.resample_missing);
   f(Path{"explore", "evaluation_cost"}, x.evaluation_cost);
   f(Path{"explore", "redraw_cost"}, x.redraw_cost);
+  f(Path{"explore", "valid_cost"}, x.valid_cost);
   auto& p = c.physics;
   // The preset first: load_run_config applies it before the protocol keys, which override it.
   f(Path{"physics"}, p.physics);

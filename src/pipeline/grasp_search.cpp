@@ -73,6 +73,8 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
                        "explore.evaluation_cost: must be > 0, got ", evaluation_cost);
   QDGRASP_THROW_UNLESS(std::isfinite(redraw_cost) && redraw_cost >= 0.0, "explore.redraw_cost: must be >= 0, got ",
                        redraw_cost);
+  QDGRASP_THROW_UNLESS(std::isfinite(valid_cost) && valid_cost >= 0.0, "explore.valid_cost: must be >= 0, got ",
+                       valid_cost);
 }
 
 void SearchConfig::validate() const {
@@ -560,7 +562,7 @@ struct GraspSearch::Impl {
     // Every evaluated candidate costs its arm its steps (a reused result costs nothing).
     const auto seen = [&](const GraspRecord& r) {
       const Origin& o = origin.at(r.id);
-      cost[o.arm] += opt.evaluation_cost + double(r.result.steps);
+      cost[o.arm] += opt.evaluation_cost + double(r.result.steps) + (r.result.is_valid ? opt.valid_cost : 0.0);
       if (r.result.status != eval::Status::InvalidPose) ++tried_in[cell_of(r.grasp.base_pose.translation())];
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };

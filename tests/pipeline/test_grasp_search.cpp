@@ -220,6 +220,9 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   bad.explore.robust_reward = -1.0;
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.robust_reward"));
   bad = f.config("contact_explore", 30);
+  bad.explore.valid_cost = -1.0;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.valid_cost"));
+  bad = f.config("contact_explore", 30);
   bad.explore.sharpness = 0.0;
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.sharpness"));
   bad = f.config("mixture_explore", 30);

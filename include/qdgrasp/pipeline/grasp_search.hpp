@@ -121,6 +121,12 @@ struct ExploreOptions {
   /// counted in steps, not seconds, so the bandit, and the run, do not depend on timing.
   double evaluation_cost = 5.0;
   double redraw_cost = 0.1;
+  /// Cost of a valid (collision-free) evaluation beyond the above, in steps: what one unit of the
+  /// budget, which counts valid evaluations (protocol 1.3), weighs against CPU. 0: the rates are
+  /// per simulation step (per CPU-second); large: per valid evaluation. Unlike a large
+  /// evaluation_cost it does not charge the candidates that overlap the object, which cost only a
+  /// collision check and nothing of the budget.
+  double valid_cost = 0.0;
   /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
   void validate(std::size_t prior_arms = 1) const;
 };

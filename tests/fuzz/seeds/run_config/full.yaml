@@ -42,6 +42,7 @@ explore:
   tries: 32
   evaluation_cost: 5
   redraw_cost: 0.10000000000000001
+  valid_cost: 0
 physics: default
 protocol:
   time_step: 0.0041666666666666666
