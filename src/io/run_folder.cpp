@@ -112,6 +112,13 @@ void write_stats_row(std::ostream& stats, const pipeline::IterationStats& s, con
   for (std::size_t a = 0; a < s.arm_shares.size(); ++a) {
     stats << (a ? ";" : "") << s.arm_shares[a].first << ':' << s.arm_shares[a].second;
   }
+  // ... and what each arm made and bought so far: arm:valid/successes/bought/steps;...
+  stats << ',';
+  for (std::size_t a = 0; a < s.arm_yields.size(); ++a) {
+    const auto& y = s.arm_yields[a];
+    stats << (a ? ";" : "") << y.name << ':' << y.evaluations << '/' << y.successes << '/' << y.bought << '/'
+          << std::llround(y.cost);
+  }
   stats << '\n';
 }
 
@@ -119,7 +126,8 @@ constexpr const char* kStatsHeader =
     "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
     "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
     "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
-    "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,success_poses,candidates_redrawn,arm_shares\n";
+    "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,success_poses,candidates_redrawn,arm_shares,"
+    "arm_yields\n";
 
 nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& config, const RunResult& r,
                             double io_seconds, double checkpoint_seconds, bool resumed, const std::string& mesh_name,
@@ -127,6 +135,12 @@ nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& c
   const pipeline::IterationStats& last = r.last;
   nlohmann::json arm_shares = nlohmann::json::object();  // the explore methods' last portfolio
   for (const auto& [arm, share] : last.arm_shares) arm_shares[arm] = share;
+  nlohmann::json arm_yields = nlohmann::json::object();  // ... and what each arm made and bought in the run
+  for (const auto& y : last.arm_yields) {
+    arm_yields[y.name] = {{"evaluations", y.evaluations}, {"successes", y.successes}, {"bought", y.bought},
+                          {"cost_steps", y.cost},
+                          {"bought_per_1000_steps", y.cost > 0.0 ? 1000.0 * y.bought / y.cost : 0.0}};
+  }
   nlohmann::json summary = {
       {"method", config.method.name},
       {"prior", prior_name},
@@ -161,6 +175,7 @@ nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& c
       {"qd_score", last.qd_score},
       {"candidates_redrawn", last.candidates_redrawn},
       {"arm_shares", arm_shares},
+      {"arm_yields", arm_yields},
       {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds},
                    {"checkpoint", checkpoint_seconds}}},
       {"coverage", r.coverage ? nlohmann::json(r.coverage->cvg()) : nlohmann::json(nullptr)},

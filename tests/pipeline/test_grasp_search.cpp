@@ -201,6 +201,26 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
   CHECK(total == Approx(1.0));
   CHECK(explore.arm_shares.front().first == "prior");
   CHECK(explore.arm_shares.back().first == "iso_line");
+  // What each arm made and bought adds up to the run's own counts: every valid evaluation made by
+  // one arm; a success buys at most its cell and that cell's robustness (robust_reward 1).
+  REQUIRE(explore.arm_yields.size() == explore.arm_shares.size());
+  std::size_t made = 0, succeeded = 0;
+  double bought = 0.0;
+  for (std::size_t a = 0; a < explore.arm_yields.size(); ++a) {
+    const auto& y = explore.arm_yields[a];
+    CHECK(y.name == explore.arm_shares[a].first);
+    CHECK(y.successes <= y.evaluations);
+    CHECK(y.bought <= 2.0 * double(y.successes));
+    CHECK((y.evaluations == 0 || y.cost > 0.0));
+    made += y.evaluations;
+    succeeded += y.successes;
+    bought += y.bought;
+  }
+  CHECK(made == explore.evaluations);
+  CHECK(succeeded == explore.successes);
+  CHECK(bought > 0.0);
+  CHECK(bought <= 2.0 * double(succeeded));
+  CHECK(explore.arm_yields[1].evaluations + explore.arm_yields[4].evaluations > 0);  // the variation arms made some
   // Thread-independent, like every method.
   const auto a = f.dataset(f.config("contact_explore", 60, 1));
   const auto b = f.dataset(f.config("contact_explore", 60, 2));

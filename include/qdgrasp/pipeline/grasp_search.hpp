@@ -218,6 +218,16 @@ struct IterationStats {
   /// or claimed, or the genome had been simulated), and each arm's share of the last batch.
   std::size_t candidates_redrawn = 0;
   std::vector<std::pair<std::string, double>> arm_shares;
+  /// Algorithm::Explore: what each arm of the portfolio made and bought since the run started
+  /// (cumulative, in arm_shares' order), the bandit's own accounting: which emitters earn their keep.
+  struct ArmYield {
+    std::string name;
+    std::size_t evaluations = 0;  // valid evaluations of its candidates
+    std::size_t successes = 0;
+    double bought = 0.0;          // reward: new successful cells, plus robust_reward per new robust cell
+    double cost = 0.0;            // steps: simulations, evaluation_cost, valid_cost, redraw_cost
+  };
+  std::vector<ArmYield> arm_yields;
 };
 
 /// The behaviour grid (protocol 4.1 / 4.3): a cube of side L = hand cube + object cube, centred on
