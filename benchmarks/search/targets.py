@@ -23,7 +23,8 @@ For each explore run, against the best paper run at each budget (not one paper m
                generation end at or past 20,000, over the explore run's CPU seconds to its first
                generation end at that coverage (target >= 2). CPU seconds rather than wall
                seconds because runs here share cores with others (one thread per run); the wall
-               ratio is printed beside it.
+               ratio is printed beside it. An explore run that stopped before 20,000 without
+               reaching that coverage is "not measured", one that ran 20,000 and did not "0.00x".
 
 A third table, for each hand, object and explore method run with two or more seeds, gives the same
 coverage and robust ratios between means over the seeds (each paper method averaged over the same
@@ -128,6 +129,10 @@ def time_sooner(explore_curve, paper):
     goal = next(row for row in paper[name] if row[0] >= TIME_BUDGET)
     hit = next((row for row in explore_curve if row[1] >= goal[1]), None)
     if hit is None:
+        # Never reached: a miss if the explore run went the whole budget, unknown if it stopped
+        # before (a short experiment), never a 0x that reads as a miss.
+        if explore_curve[-1][0] < TIME_BUDGET:
+            return (None, None, name, goal[1])
         return (0.0, 0.0, name, goal[1])
     return (goal[3] / hit[3], goal[4] / hit[4], name, goal[1])
 
@@ -246,14 +251,15 @@ def main():
                 " / ".join(fmt(row["cvg"][b]) for b in HEADLINE),
                 "-" if row["min"] is None else "%.2fx (%d)" % row["min"],
                 " / ".join(fmt(row["robust"][b]) for b in RATIO_BUDGETS),
-                "-" if t is None else "%.2fx, %.2fx (%s, %.3f)" % t))
+                "-" if t is None else
+                "- (stopped before %s's %.3f)" % t[2:] if t[0] is None else "%.2fx, %.2fx (%s, %.3f)" % t))
             verdicts["1.3x at 2k / 5k / 20k"].append((row["run"], [row["cvg"][b] for b in RATIO_BUDGETS],
                                                      lambda v: v >= 1.3))
             verdicts["never below from 500"].append((row["run"], [row["min"] and row["min"][0]], lambda v: v >= 1.0))
             verdicts["robust gain >= cvg gain"].append(
                 (row["run"], [None if row["robust"][b] is None or row["cvg"][b] is None else
                               row["robust"][b] - row["cvg"][b] for b in RATIO_BUDGETS], lambda v: v >= -1e-12))
-            verdicts["2x sooner"].append((row["run"], [t and t[0]], lambda v: v >= 2.0))
+            verdicts["2x sooner"].append((row["run"], [t[0] if t else None], lambda v: v >= 2.0))
     print("\nThe ceiling: the ratio over the best paper run that a search would reach if every valid "
           "evaluation were a success at a new position of S_G:")
     print("| hand | object | seed | S_G positions | at 500 / 2k / 5k / 20k |")

@@ -144,6 +144,14 @@ class Targets(unittest.TestCase):
         other = write_run(self.root, "explore_seed1", "approach_explore", linear_run(8, 500, 2000, lambda i: 2), seed=1)
         rc, out, err = run_script(self.root, paper, explore, other)
         self.assertIn("(no paper run to compare with)", out)
+        # An explore run stopped at 2,000, short of the paper run's 20,000 coverage: its time target
+        # is not measured (it might get there sooner, or never), not a 0x miss.
+        full = write_run(self.root, "paper_full", "approach_rand", linear_run(4, 500, 20000, lambda i: 2), seed=2)
+        short = write_run(self.root, "explore_short", "approach_explore", linear_run(8, 500, 2000, lambda i: 2), seed=2)
+        rc, out, err = run_script(self.root, full, short)
+        self.assertEqual(rc, 0, err)
+        self.assertIn("2x sooner: explore_short not measured", out)
+        self.assertIn("- (stopped before paper_full's 0.400)", out)
 
     def test_means_over_seeds(self):
         # Seeds 0 and 1 of antipodal_rand (4 positions per 500 each) and of mixture_explore (6 and
