@@ -75,6 +75,8 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "robust_parents"}, x.robust_parents);
   f(Path{"explore", "robust_reward"}, x.robust_reward);
   f(Path{"explore", "robust_fallback"}, x.robust_fallback);
+  f(Path{"explore", "robust_retry"}, x.robust_retry);
+  f(Path{"explore", "retry_sigma"}, x.retry_sigma);
   f(Path{"explore", "resample_missing"}, x.resample_missing);
   f(Path{"explore", "evaluation_cost"}, x.evaluation_cost);
   f(Path{"explore", "redraw_cost"}, x.redraw_cost);

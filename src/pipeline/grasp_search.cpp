@@ -37,12 +37,14 @@ struct IsSuccess {
 struct ParentRule {
   static constexpr std::size_t kAny = std::numeric_limits<std::size_t>::max();
   bool robust_only = false;  // robust_parents, and a robust elite archived (of the component)
+  bool not_robust = false;   // robust_retry: successful elites that are not robust
   std::size_t component = kAny;
 };
 struct IsParent {
   const ParentRule& rule;  // set by the run before each selection
   bool operator()(const Payload& p) const noexcept {
     const bool of_component = rule.component == ParentRule::kAny || p.component == rule.component;
+    if (rule.not_robust) return of_component && p.success && !p.robust;
     return of_component && (rule.robust_only ? p.robust : p.success);
   }
 };
@@ -56,8 +58,10 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
   for (const double v : sigmas) {
     QDGRASP_THROW_UNLESS(std::isfinite(v) && v > 0.0, "explore.sigmas: every sigma must be > 0, got ", v);
   }
-  const std::size_t arms =
-      prior_arms + (sigmas.size() + (iso_line ? 1 : 0)) * (arms_per_component ? prior_arms : 1);
+  const std::size_t arms = prior_arms + (sigmas.size() + (iso_line ? 1 : 0)) * (arms_per_component ? prior_arms : 1) +
+                           (robust_retry ? 1 : 0);
+  QDGRASP_THROW_UNLESS(std::isfinite(retry_sigma) && retry_sigma > 0.0, "explore.retry_sigma: must be > 0, got ",
+                       retry_sigma);
   QDGRASP_THROW_UNLESS(p_min >= 0.0 && p_min * double(arms) <= 1.0, "explore.p_min: must be in [0, 1 / ", arms,
                        "] for ", arms, " arms, got ", p_min);
   QDGRASP_THROW_UNLESS(adaptation > 0.0 && adaptation <= 1.0, "explore.adaptation: must be in (0, 1], got ",
@@ -417,12 +421,14 @@ struct GraspSearch::Impl {
       gaussians.push_back({sigma, config.per_gene_probability, box, /*at_least_one_gene=*/true});
     }
     const qd::IsoLineVariation iso_line{0.01, 0.2, box};
+    const qd::GaussianMutation retry{opt.retry_sigma, config.per_gene_probability, box, /*at_least_one_gene=*/true};
     struct Arm {
-      std::size_t variation = 0;  // 0 = a prior sample, 1..S = gaussians[v - 1], S + 1 = iso+line
+      std::size_t variation = 0;  // 0 = a prior sample, 1..S = gaussians[v - 1], S + 1 = iso+line, S + 2 = retry
       std::size_t component = ParentRule::kAny;  // the prior arm's, or the parents' (kAny: any)
       std::string name;
     };
     const std::size_t iso_variation = gaussians.size() + 1;
+    const std::size_t retry_variation = iso_variation + 1;
     std::vector<Arm> arm_of;
     const auto component_name = [&](std::size_t k) { return mixture ? mixture->component(k).name() : "prior"; };
     for (std::size_t k = 0; k < prior_arms; ++k) {
@@ -439,6 +445,7 @@ struct GraspSearch::Impl {
         arm_of.push_back({v, k, name.str() + "@" + component_name(k)});
       }
     }
+    if (opt.robust_retry) arm_of.push_back({retry_variation, ParentRule::kAny, "robust_retry"});
     const std::size_t arms = arm_of.size();
     // Per component (one when not split): whether it holds a successful and a robust elite.
     std::vector<char> component_success(prior_arms, 0), component_robust(prior_arms, 0);
@@ -527,18 +534,27 @@ struct GraspSearch::Impl {
               const bool own = k != ParentRule::kAny && component_success[k];
               rule.component = own ? k : ParentRule::kAny;
               rule.robust_only = opt.robust_parents && (own ? bool(component_robust[k]) : any_robust);
+              rule.not_robust = arm.variation == retry_variation;
               parents.clear();
               curiosity.select(archive, arm.variation == iso_variation ? 2 : 1, rng, parents);
+              rule.not_robust = false;
               const auto first = archive.elite(parents[0]);
               parent_cell = first.cell;
               if (arm.variation == iso_variation) {
                 iso_line.combine(first.solution, archive.solution(parents[1]), child, rng);
+              } else if (arm.variation == retry_variation) {
+                retry.mutate(first.solution, child, rng);
               } else {
                 gaussians[arm.variation - 1].mutate(first.solution, child, rng);
               }
             }
             std::optional<PositionCell> cell;
-            const bool repeat = known(child, cell);
+            bool repeat = known(child, cell);
+            // robust_retry's children may also go where a success is known but no robust one.
+            if (repeat && arm_of[a].variation == retry_variation && t + 1 < opt.tries && cell && lacks_robust(*cell) &&
+                !(reusing() && done.contains(genome_key(child)))) {
+              repeat = false;
+            }
             if (repeat && opt.robust_fallback && !fallback_cell && cell && lacks_robust(*cell)) {
               fallback_cell = cell;
               fallback = child;

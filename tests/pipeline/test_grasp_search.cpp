@@ -443,6 +443,42 @@ TEST_CASE("mixture_explore: variation arms per component, a small first batch le
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, mug, mug_evaluator, c), Catch::Contains("15 arms"));
 }
 
+TEST_CASE("Explore: robust_retry is one more arm, varying non-robust successes into cells without a robust one",
+          "[pipeline][explore]") {
+  const Fixture f;
+  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  auto c = f.config("contact_explore", 150);
+  c.explore.robust_retry = true;
+  c.explore.p_min = 0.1;  // every arm makes at least 3 of a batch of 30
+  pipeline::IterationStats last;
+  pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
+  std::vector<pipeline::GraspRecord> a;
+  last = search.run({}, [&](auto r) { a.insert(a.end(), r.begin(), r.end()); });
+  // prior, 3 Gaussians, iso+line, then the retry arm.
+  REQUIRE(last.arm_yields.size() == 6);
+  const auto& retry = last.arm_yields.back();
+  CHECK(retry.name == "robust_retry");
+  CHECK(last.arm_shares.back().first == "robust_retry");
+  INFO("robust_retry: " << retry.evaluations << " valid, " << retry.successes << " successes, bought " << retry.bought);
+  CHECK(retry.evaluations >= 3);
+  // Small steps from successful grasps mostly succeed again.
+  CHECK(double(retry.successes) >= 0.5 * double(retry.evaluations));
+  // One dataset for any thread count.
+  auto c2 = c;
+  c2.threads = 2;
+  std::vector<pipeline::GraspRecord> b;
+  pipeline::GraspSearch(f.hand, mug, mug_evaluator, c2).run({}, [&](auto r) { b.insert(b.end(), r.begin(), r.end()); });
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) REQUIRE(a[i].genome == b[i].genome);
+  // Its floor counts in p_min's bound: 6 arms, so at most 1 / 6.
+  c.explore.p_min = 0.18;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, mug, mug_evaluator, c), Catch::Contains("6 arms"));
+  c.explore.p_min = 0.1;
+  c.explore.retry_sigma = 0.0;
+  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, mug, mug_evaluator, c), Catch::Contains("explore.retry_sigma"));
+}
+
 TEST_CASE("Every algorithm runs: random sampling, ME_rand, CMA-MAE, CMA-ME", "[pipeline]") {
   const Fixture f;
   for (const char* method : {"contact_rand", "me_rand", "approach_me_rand", "contact_cma_mae", "cma_me"}) {

@@ -104,6 +104,15 @@ struct ExploreOptions {
   /// The default since session 23: measured at 20,000 evaluations on the Panda's banana, bowl and
   /// tennis ball and the Allegro's banana and tennis ball (docs/results.md).
   bool robust_fallback = true;
+  /// A robust-retry arm in the portfolio: Gaussian mutations (sigma `retry_sigma`, at least one
+  /// gene) of successful elites that are not robust, kept only when the child maps into a new
+  /// cell or into one that holds successes but no robust one (tried fewer than `dead_after`
+  /// times). The other arms are re-drawn out of every cell that holds a success and leave such
+  /// cells to robust_fallback, which acts only when a slot finds nothing new; this arm lets the
+  /// bandit buy the robustness of positions already covered whenever that pays (robust_reward
+  /// per cell made robust).
+  bool robust_retry = false;
+  double retry_sigma = 0.02;
   /// Re-sampling (protocol 10.4) asks, after a batch's first round, only about as many
   /// candidates as are missing and keeps every valid one (a batch may exceed its size by a few);
   /// off, as the paper's methods: whole batches, the valid grasps beyond the batch dropped.

@@ -43,6 +43,8 @@ explore:
   evaluation_cost: 5
   redraw_cost: 0.10000000000000001
   valid_cost: 0
+  robust_retry: false
+  retry_sigma: 0.02
 physics: default
 protocol:
   time_step: 0.0041666666666666666
