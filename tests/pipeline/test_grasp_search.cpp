@@ -35,6 +35,15 @@ struct Fixture {
     c.seed = 4;
     return c;
   }
+  /// The built-in mug with an evaluator for this hand: an object whose grasps are not all robust.
+  struct Scene {
+    std::shared_ptr<const geometry::ObjectModel> object;
+    std::shared_ptr<const eval::BulletEvaluator> evaluator;
+  };
+  [[nodiscard]] Scene mug_scene() const {
+    auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
+    return {mug, std::make_shared<const eval::BulletEvaluator>(hand, mug)};
+  }
   std::vector<pipeline::GraspRecord> dataset(const pipeline::SearchConfig& c, pipeline::IterationStats* last = nullptr) const {
     std::vector<pipeline::GraspRecord> out;
     pipeline::GraspSearch search(hand, object, evaluator, c);
@@ -149,8 +158,7 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
           "[pipeline][explore]") {
   const Fixture f;
   // The mug: an object large enough that 150 evaluations do not settle every reachable cell.
-  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
-  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  const auto [mug, mug_evaluator] = f.mug_scene();
   // Settled cells (a success found) before each generation, and where each generation's valid
   // grasps land.
   const auto settled_hits = [&](const std::string& method, pipeline::IterationStats* last) {
@@ -252,8 +260,7 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
 
 TEST_CASE("Explore: robust parents make the later successes more robust", "[pipeline][explore]") {
   const Fixture f;
-  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
-  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  const auto [mug, mug_evaluator] = f.mug_scene();
   // The robust share of the successes after the first batch (prior samples for both).
   const auto robust_share = [&](bool robust_parents) {
     auto c = f.config("contact_explore", 300);
@@ -280,8 +287,7 @@ TEST_CASE("Explore: robust parents make the later successes more robust", "[pipe
 TEST_CASE("Explore: robust_fallback spends the draws that find nothing new on cells without a robust grasp",
           "[pipeline][explore]") {
   const Fixture f;
-  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
-  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  const auto [mug, mug_evaluator] = f.mug_scene();
   // Evaluations of generations 1.. into a cell that, by the end of the generation before, held
   // a success but no robust one; and the robust cells found in all.
   struct Count {
@@ -357,8 +363,7 @@ TEST_CASE("Explore: resample_missing simulates no valid grasp it does not keep",
 TEST_CASE("mixture_explore: one prior arm per component, and every component's grasps in one dataset",
           "[pipeline][explore]") {
   const Fixture f;
-  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
-  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  const auto [mug, mug_evaluator] = f.mug_scene();
   const auto c = f.config("mixture_explore", 120);
   pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
   CHECK(search.prior().name() == "mixture(contact,approach,antipodal)");
@@ -390,8 +395,7 @@ TEST_CASE("mixture_explore: one prior arm per component, and every component's g
 TEST_CASE("mixture_explore: variation arms per component, a small first batch learnt from, sharper shares",
           "[pipeline][explore]") {
   const Fixture f;
-  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
-  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  const auto [mug, mug_evaluator] = f.mug_scene();
   auto c = f.config("mixture_explore", 90);
   c.batch_size = 30;
   // The defaults since session 22 (arms per component, learn_first_batch, sharpness 2, p_min
@@ -446,8 +450,7 @@ TEST_CASE("mixture_explore: variation arms per component, a small first batch le
 TEST_CASE("Explore: robust_retry is one more arm, varying non-robust successes into cells without a robust one",
           "[pipeline][explore]") {
   const Fixture f;
-  const auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
-  const auto mug_evaluator = std::make_shared<const eval::BulletEvaluator>(f.hand, mug);
+  const auto [mug, mug_evaluator] = f.mug_scene();
   auto c = f.config("contact_explore", 150);
   c.explore.robust_retry = true;
   c.explore.p_min = 0.1;  // every arm makes at least 3 of a batch of 30
