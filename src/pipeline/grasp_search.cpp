@@ -607,10 +607,8 @@ struct GraspSearch::Impl {
         if (r.result.success && ++successes_in[cell] == 1) bought += 1.0;
         if (r.result.robust() && robust_in.insert(cell).second) bought += opt.robust_reward;
         reward[o.arm] += bought;
-        auto& yield = stats.arm_yields[o.arm];
-        ++yield.evaluations;
-        yield.successes += r.result.success ? 1 : 0;
-        yield.bought += bought;
+        ++stats.arm_yields[o.arm].evaluations;
+        stats.arm_yields[o.arm].successes += r.result.success ? 1 : 0;
         if (o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, bought > 0.0);
         Payload payload = payload_of(r);
         payload.component = mixture ? prior::MixturePrior::component_of(r.genome[0], prior_arms) : 0;
@@ -618,7 +616,10 @@ struct GraspSearch::Impl {
         if (r.result.success) component_success[payload.component] = 1;
         if (r.result.robust()) component_robust[payload.component] = 1, any_robust = true;
       }
-      for (std::size_t a = 0; a < arms; ++a) stats.arm_yields[a].cost += cost[a];
+      for (std::size_t a = 0; a < arms; ++a) {  // the batch's reward and cost, as the bandit learns them
+        stats.arm_yields[a].bought += reward[a];
+        stats.arm_yields[a].cost += cost[a];
+      }
       // Reward per 1,000 steps (the scale is immaterial to probability matching). The first
       // batch is all prior samples: learning from it would start the other arms at the floor.
       if (stats.generation > 0) {
