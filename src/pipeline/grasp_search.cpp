@@ -37,14 +37,12 @@ struct IsSuccess {
 struct ParentRule {
   static constexpr std::size_t kAny = std::numeric_limits<std::size_t>::max();
   bool robust_only = false;  // robust_parents, and a robust elite archived (of the component)
-  bool not_robust = false;   // robust_retry: successful elites that are not robust
   std::size_t component = kAny;
 };
 struct IsParent {
   const ParentRule& rule;  // set by the run before each selection
   bool operator()(const Payload& p) const noexcept {
     const bool of_component = rule.component == ParentRule::kAny || p.component == rule.component;
-    if (rule.not_robust) return of_component && p.success && !p.robust;
     return of_component && (rule.robust_only ? p.robust : p.success);
   }
 };
@@ -522,6 +520,7 @@ struct GraspSearch::Impl {
             // region) takes a prior sample for its last draw.
             parent_cell = kNoParent;
             const Arm& arm = arm_of[a];
+            const bool retrying = arm.variation == retry_variation;
             if (arm.variation == 0 || t + 1 == opt.tries) {
               for (Eigen::Index i = 0; i < dim; ++i) child[i] = rng.uniform(-1.0, 1.0);
               if (mixture && arm.variation == 0) {  // gene 0 in the arm's component
@@ -533,11 +532,11 @@ struct GraspSearch::Impl {
               const std::size_t k = arm.component;
               const bool own = k != ParentRule::kAny && component_success[k];
               rule.component = own ? k : ParentRule::kAny;
-              rule.robust_only = opt.robust_parents && (own ? bool(component_robust[k]) : any_robust);
-              rule.not_robust = arm.variation == retry_variation;
+              // robust_retry's parents are robust elites whatever robust_parents says: a robust
+              // grasp's neighbours are made robust far more often than a non-robust one's.
+              rule.robust_only = (opt.robust_parents || retrying) && (own ? bool(component_robust[k]) : any_robust);
               parents.clear();
               curiosity.select(archive, arm.variation == iso_variation ? 2 : 1, rng, parents);
-              rule.not_robust = false;
               const auto first = archive.elite(parents[0]);
               parent_cell = first.cell;
               if (arm.variation == iso_variation) {
@@ -550,17 +549,24 @@ struct GraspSearch::Impl {
             }
             std::optional<PositionCell> cell;
             bool repeat = known(child, cell);
-            // robust_retry's children may also go where a success is known but no robust one.
-            if (repeat && arm_of[a].variation == retry_variation && t + 1 < opt.tries && cell && lacks_robust(*cell) &&
-                !(reusing() && done.contains(genome_key(child)))) {
-              repeat = false;
-            }
-            if (repeat && opt.robust_fallback && !fallback_cell && cell && lacks_robust(*cell)) {
+            const auto keep_for_last_draw = [&] {
               fallback_cell = cell;
               fallback = child;
               fallback_parent = parent_cell;
+            };
+            if (retrying && t + 1 < opt.tries) {
+              // robust_retry aims at cells with successes but no robust one; its first child
+              // into a new cell is kept for the slot's last draw, should no draw hit such a cell.
+              if (repeat && cell && lacks_robust(*cell) && !(reusing() && done.contains(genome_key(child)))) {
+                repeat = false;
+              } else if (!repeat) {
+                if (cell && !fallback_cell) keep_for_last_draw();
+                repeat = true;
+              }
+            } else if (repeat && opt.robust_fallback && !fallback_cell && cell && lacks_robust(*cell)) {
+              keep_for_last_draw();
             }
-            if (repeat && t + 1 == opt.tries && fallback_cell) {
+            if (t + 1 == opt.tries && fallback_cell && (repeat || retrying)) {
               child = fallback;
               parent_cell = fallback_parent;
               cell = fallback_cell;

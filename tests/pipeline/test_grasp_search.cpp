@@ -447,7 +447,7 @@ TEST_CASE("mixture_explore: variation arms per component, a small first batch le
   CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, mug, mug_evaluator, c), Catch::Contains("15 arms"));
 }
 
-TEST_CASE("Explore: robust_retry is one more arm, varying non-robust successes into cells without a robust one",
+TEST_CASE("Explore: robust_retry is one more arm, varying robust grasps into cells without a robust one",
           "[pipeline][explore]") {
   const Fixture f;
   const auto [mug, mug_evaluator] = f.mug_scene();
@@ -465,7 +465,7 @@ TEST_CASE("Explore: robust_retry is one more arm, varying non-robust successes i
   CHECK(last.arm_shares.back().first == "robust_retry");
   INFO("robust_retry: " << retry.evaluations << " valid, " << retry.successes << " successes, bought " << retry.bought);
   CHECK(retry.evaluations >= 3);
-  // Small steps from successful grasps mostly succeed again.
+  // Small steps from robust grasps mostly succeed again.
   CHECK(double(retry.successes) >= 0.5 * double(retry.evaluations));
   // One dataset for any thread count.
   auto c2 = c;

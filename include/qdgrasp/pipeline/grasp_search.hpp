@@ -105,12 +105,15 @@ struct ExploreOptions {
   /// tennis ball and the Allegro's banana and tennis ball (docs/results.md).
   bool robust_fallback = true;
   /// A robust-retry arm in the portfolio: Gaussian mutations (sigma `retry_sigma`, at least one
-  /// gene) of successful elites that are not robust, kept only when the child maps into a new
-  /// cell or into one that holds successes but no robust one (tried fewer than `dead_after`
-  /// times). The other arms are re-drawn out of every cell that holds a success and leave such
-  /// cells to robust_fallback, which acts only when a slot finds nothing new; this arm lets the
-  /// bandit buy the robustness of positions already covered whenever that pays (robust_reward
-  /// per cell made robust).
+  /// gene) of robust elites, aimed at the cells that hold successes but no robust one (tried
+  /// fewer than `dead_after` times): a slot takes its first draw into such a cell, else its first
+  /// draw into a new cell. The other arms are re-drawn out of every cell that holds a success and
+  /// leave such cells to robust_fallback, which acts only once a slot finds nothing new (rarely
+  /// before coverage saturates); this arm lets the bandit buy the robustness of positions
+  /// already covered whenever that pays (robust_reward per cell made robust). Robust parents:
+  /// on the Allegro / bowl, 73% of the evaluations that went back to such a cell made it robust
+  /// with robust_fallback (children of robust parents), 23% with non-robust parents (session 26's
+  /// arm; docs/qd-core.md).
   bool robust_retry = false;
   double retry_sigma = 0.02;
   /// Re-sampling (protocol 10.4) asks, after a batch's first round, only about as many
