@@ -77,6 +77,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "robust_fallback"}, x.robust_fallback);
   f(Path{"explore", "robust_retry"}, x.robust_retry);
   f(Path{"explore", "retry_sigma"}, x.retry_sigma);
+  f(Path{"explore", "shares_of_valid"}, x.shares_of_valid);
   f(Path{"explore", "resample_missing"}, x.resample_missing);
   f(Path{"explore", "evaluation_cost"}, x.evaluation_cost);
   f(Path{"explore", "redraw_cost"}, x.redraw_cost);

@@ -459,6 +459,11 @@ struct GraspSearch::Impl {
     };
     std::unordered_map<std::uint64_t, Origin> origin;  // by evaluation id, this generation
     std::vector<double> cost(arms), reward(arms);
+    // Candidates each arm had evaluated and how many were valid (shares_of_valid).
+    std::vector<std::size_t> evaluated_by(arms, 0), valid_by(arms, 0);
+    const auto valid_rate = [&](std::size_t a) {
+      return std::max(0.05, double(valid_by[a] + 1) / double(evaluated_by[a] + 1));
+    };
     std::vector<std::size_t> parents;
     // The cell rules count coverage cells (position_cell: the rounded positions of cvg, protocol
     // 11), not the behaviour grid's, which is offset from them: on the Panda / banana, 1,901
@@ -502,9 +507,17 @@ struct GraspSearch::Impl {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
       // Until a grasp is archived there are no parents: the whole batch is prior samples.
       std::vector<std::size_t> counts(arms, 0);
-      if (archive.empty()) {  // shared evenly by the prior arms
+      if (archive.empty() && opt.shares_of_valid) {  // shared evenly by the prior arms
+        std::vector<double> weight(arms, 0.0);
+        for (std::size_t k = 0; k < prior_arms; ++k) weight[k] = 1.0 / valid_rate(k);
+        counts = qd::ProbabilityMatching::allocate(weight, std::size_t(out.cols()));
+      } else if (archive.empty()) {
         const auto n = std::size_t(out.cols());
         for (std::size_t k = 0; k < prior_arms; ++k) counts[k] = (n + prior_arms - 1 - k) / prior_arms;
+      } else if (opt.shares_of_valid) {
+        std::vector<double> weight = bandit.probabilities();
+        for (std::size_t a = 0; a < arms; ++a) weight[a] /= valid_rate(a);
+        counts = qd::ProbabilityMatching::allocate(weight, std::size_t(out.cols()));
       } else {
         counts = bandit.allocate(std::size_t(out.cols()));
       }
@@ -587,6 +600,8 @@ struct GraspSearch::Impl {
     const auto seen = [&](const GraspRecord& r) {
       const Origin& o = origin.at(r.id);
       cost[o.arm] += opt.evaluation_cost + double(r.result.steps) + (r.result.is_valid ? opt.valid_cost : 0.0);
+      ++evaluated_by[o.arm];
+      valid_by[o.arm] += r.result.is_valid ? 1 : 0;
       if (r.result.status != eval::Status::InvalidPose) ++tried_in[cell_of(r.grasp.base_pose.translation())];
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };

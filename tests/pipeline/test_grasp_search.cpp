@@ -392,6 +392,36 @@ TEST_CASE("mixture_explore: one prior arm per component, and every component's g
   CHECK(pipeline::make_prior(pipeline::PriorKind::Mixture, three)->name() == "mixture(contact,approach)");
 }
 
+TEST_CASE("mixture_explore: shares_of_valid shares the valid evaluations, not the candidates", "[pipeline][explore]") {
+  const Fixture f;
+  const auto [mug, mug_evaluator] = f.mug_scene();
+  // The first batch, 60 valid evaluations shared evenly by the three components: by candidates
+  // (the default) a component gets valid evaluations in proportion to how often its poses are
+  // collision-free, with shares_of_valid about a third each.
+  const auto first_batch = [&](bool shares_of_valid) {
+    auto c = f.config("mixture_explore", 60);
+    c.batch_size = 60;
+    c.explore.first_batch = 60;
+    c.explore.shares_of_valid = shares_of_valid;
+    std::array<std::size_t, 3> valid{0, 0, 0};
+    pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
+    (void)search.run({}, [&](std::span<const pipeline::GraspRecord> b) {
+      for (const auto& r : b) {
+        if (r.generation == 0 && r.result.is_valid) ++valid[prior::MixturePrior::component_of(r.genome[0], 3)];
+      }
+    });
+    return valid;
+  };
+  const auto by_candidates = first_batch(false), by_valid = first_batch(true);
+  const auto spread = [](const std::array<std::size_t, 3>& v) {
+    return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+  };
+  INFO("by candidates " << by_candidates[0] << " / " << by_candidates[1] << " / " << by_candidates[2] << ", by valid "
+                        << by_valid[0] << " / " << by_valid[1] << " / " << by_valid[2]);
+  CHECK(spread(by_valid) < spread(by_candidates));
+  for (const std::size_t v : by_valid) CHECK(v >= 14);
+}
+
 TEST_CASE("mixture_explore: variation arms per component, a small first batch learnt from, sharper shares",
           "[pipeline][explore]") {
   const Fixture f;

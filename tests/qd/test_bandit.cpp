@@ -45,6 +45,18 @@ TEST_CASE("ProbabilityMatching: a sharpness above 1 gives the better arm more th
   CHECK(p[2] == Approx(0.05));
 }
 
+TEST_CASE("ProbabilityMatching: solutions shared by weights, e.g. shares over the fraction that counts",
+          "[bandit]") {
+  // Arm 0's solutions all count, arm 1's one in four: equal shares of what counts need 1 : 4.
+  const auto counts = ProbabilityMatching::allocate({0.5 / 1.0, 0.5 / 0.25}, 100);
+  CHECK(counts == std::vector<std::size_t>{20, 80});
+  // Weights need not sum to 1; remainders go to the largest, ties to the lower arm.
+  CHECK(ProbabilityMatching::allocate({1.0, 1.0, 1.0}, 10) == std::vector<std::size_t>{4, 3, 3});
+  CHECK(ProbabilityMatching::allocate({0.0, 3.0}, 7) == std::vector<std::size_t>{0, 7});
+  CHECK_THROWS_WITH(ProbabilityMatching::allocate({0.0, 0.0}, 7), Catch::Contains("positive sum"));
+  CHECK_THROWS_WITH(ProbabilityMatching::allocate({-1.0, 2.0}, 7), Catch::Contains("got -1"));
+}
+
 TEST_CASE("ProbabilityMatching: bad settings are errors naming the value", "[bandit]") {
   CHECK_THROWS_AS(ProbabilityMatching(0), qdgrasp::InvalidArgument);
   CHECK_THROWS_AS(ProbabilityMatching(5, 0.3), qdgrasp::InvalidArgument);

@@ -139,6 +139,14 @@ struct ExploreOptions {
   /// evaluation_cost it does not charge the candidates that overlap the object, which cost only a
   /// collision check and nothing of the budget.
   double valid_cost = 0.0;
+  /// The bandit's shares (p_min's floor included) as shares of the batch's valid evaluations,
+  /// the unit the budget counts (protocol 1.3), rather than of the candidates asked: each arm is
+  /// asked candidates in proportion to its share over its valid rate so far ((valid + 1) /
+  /// (evaluated + 1), at least 0.05). Off, an arm whose candidates are all valid (variations of
+  /// valid grasps) makes several times the valid evaluations of one whose candidates mostly
+  /// overlap the object at the same share (on the Panda / banana the floor of 2% of the
+  /// candidates was 0.7% of the valid evaluations for the contact prior, 5.4% for robust_retry).
+  bool shares_of_valid = false;
   /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
   void validate(std::size_t prior_arms = 1) const;
 };

@@ -57,21 +57,20 @@ class ProbabilityMatching {
   }
 
   /// How many of `n` solutions each arm makes (sum n).
-  [[nodiscard]] std::vector<std::size_t> allocate(std::size_t n) const {
-    const std::vector<double> p = probabilities();
-    std::vector<std::size_t> count(arms());
-    std::vector<std::pair<double, std::size_t>> remainder;
-    std::size_t given = 0;
-    for (std::size_t a = 0; a < arms(); ++a) {
-      const double exact = p[a] * double(n);
-      count[a] = static_cast<std::size_t>(std::floor(exact));
-      given += count[a];
-      remainder.emplace_back(exact - double(count[a]), a);
+  [[nodiscard]] std::vector<std::size_t> allocate(std::size_t n) const { return largest_remainder(probabilities(), n); }
+
+  /// `n` solutions shared in proportion to `weights` (>= 0, a positive sum), as allocate(n)
+  /// shares them by the probabilities: e.g. each arm's share over the fraction of its solutions
+  /// that count, so that the shares hold among the solutions that count.
+  [[nodiscard]] static std::vector<std::size_t> allocate(std::vector<double> weights, std::size_t n) {
+    const double total = std::accumulate(weights.begin(), weights.end(), 0.0);
+    QDGRASP_THROW_UNLESS(!weights.empty() && std::isfinite(total) && total > 0.0,
+                         "ProbabilityMatching::allocate: the weights must be finite with a positive sum, got ", total);
+    for (double& w : weights) {
+      QDGRASP_THROW_UNLESS(w >= 0.0, "ProbabilityMatching::allocate: a weight must be >= 0, got ", w);
+      w /= total;
     }
-    std::stable_sort(remainder.begin(), remainder.end(),
-                     [](const auto& x, const auto& y) { return x.first > y.first; });
-    for (std::size_t i = 0; given < n; ++i, ++given) ++count[remainder[i % remainder.size()].second];
-    return count;
+    return largest_remainder(weights, n);
   }
 
   /// What arm `arm` bought (`reward`, >= 0) for `cost` (> 0) in the last batch; an arm that made
@@ -90,6 +89,23 @@ class ProbabilityMatching {
   double p_min_;
   double adaptation_;
   double sharpness_;
+
+  // Shares `p` (sum 1) of n, rounded to whole solutions by largest remainder, ties to the lower arm.
+  static std::vector<std::size_t> largest_remainder(const std::vector<double>& p, std::size_t n) {
+    std::vector<std::size_t> count(p.size());
+    std::vector<std::pair<double, std::size_t>> remainder;
+    std::size_t given = 0;
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      const double exact = p[a] * double(n);
+      count[a] = static_cast<std::size_t>(std::floor(exact));
+      given += count[a];
+      remainder.emplace_back(exact - double(count[a]), a);
+    }
+    std::stable_sort(remainder.begin(), remainder.end(),
+                     [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (std::size_t i = 0; given < n; ++i, ++given) ++count[remainder[i % remainder.size()].second];
+    return count;
+  }
 };
 
 }  // namespace qdgrasp::qd

@@ -45,6 +45,7 @@ explore:
   valid_cost: 0
   robust_retry: false
   retry_sigma: 0.02
+  shares_of_valid: false
 physics: default
 protocol:
   time_step: 0.0041666666666666666
