@@ -497,6 +497,29 @@ TEST_CASE("Explore: robust_retry is one more arm, varying robust grasps into cel
   CHECK(retry.evaluations >= 3);
   // Small steps from robust grasps mostly succeed again.
   CHECK(double(retry.successes) >= 0.5 * double(retry.evaluations));
+  // It goes back to cells whose first success was not robust: more of them are evaluated again
+  // than without it (robust_fallback alone).
+  const auto returns = [&](const std::vector<pipeline::GraspRecord>& records) {
+    std::map<pipeline::PositionCell, int> first_fitness;  // of the cell's first success
+    std::size_t back = 0;
+    for (const auto& r : records) {
+      if (!r.result.is_valid) continue;
+      const auto cell = pipeline::position_cell(r.result.descriptor, c.cell_size);
+      const auto it = first_fitness.find(cell);
+      if (it != first_fitness.end() && it->second < 2) ++back;
+      if (r.result.success && it == first_fitness.end()) first_fitness.emplace(cell, r.result.fitness);
+    }
+    return back;
+  };
+  auto without = c;
+  without.explore.robust_retry = false;
+  std::vector<pipeline::GraspRecord> plain;
+  pipeline::GraspSearch(f.hand, mug, mug_evaluator, without).run({}, [&](auto r) {
+    plain.insert(plain.end(), r.begin(), r.end());
+  });
+  INFO("evaluations back in a cell whose first success is not robust: " << returns(a) << " with robust_retry, "
+                                                                         << returns(plain) << " without");
+  CHECK(returns(a) > returns(plain));
   // One dataset for any thread count.
   auto c2 = c;
   c2.threads = 2;
