@@ -507,17 +507,15 @@ struct GraspSearch::Impl {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
       // Until a grasp is archived there are no parents: the whole batch is prior samples.
       std::vector<std::size_t> counts(arms, 0);
-      if (archive.empty() && opt.shares_of_valid) {  // shared evenly by the prior arms
+      if (opt.shares_of_valid) {  // the same shares, among the valid evaluations
         std::vector<double> weight(arms, 0.0);
-        for (std::size_t k = 0; k < prior_arms; ++k) weight[k] = 1.0 / valid_rate(k);
-        counts = qd::ProbabilityMatching::allocate(weight, std::size_t(out.cols()));
-      } else if (archive.empty()) {
-        const auto n = std::size_t(out.cols());
-        for (std::size_t k = 0; k < prior_arms; ++k) counts[k] = (n + prior_arms - 1 - k) / prior_arms;
-      } else if (opt.shares_of_valid) {
-        std::vector<double> weight = bandit.probabilities();
+        if (archive.empty()) std::fill_n(weight.begin(), prior_arms, 1.0);  // shared evenly by the prior arms
+        else weight = bandit.probabilities();
         for (std::size_t a = 0; a < arms; ++a) weight[a] /= valid_rate(a);
         counts = qd::ProbabilityMatching::allocate(weight, std::size_t(out.cols()));
+      } else if (archive.empty()) {  // shared evenly by the prior arms
+        const auto n = std::size_t(out.cols());
+        for (std::size_t k = 0; k < prior_arms; ++k) counts[k] = (n + prior_arms - 1 - k) / prior_arms;
       } else {
         counts = bandit.allocate(std::size_t(out.cols()));
       }
