@@ -159,9 +159,30 @@ std::vector<hsize_t> dims_of(const H5::DataSet& ds) {
   return dims;
 }
 
+/// The number of elements of an array of `dims`, refused (naming `what`) when the product does
+/// not fit: a corrupt file's dims must not wrap around to a small buffer that libhdf5 then
+/// writes the whole array into (tests/fuzz, session 28).
+std::size_t element_count(const std::vector<hsize_t>& dims, const std::string& what) {
+  constexpr std::size_t kMax = std::numeric_limits<std::size_t>::max() / 64;
+  std::size_t n = 1;
+  for (const hsize_t d : dims) {
+    QDGRASP_THROW_UNLESS(d == 0 || n <= kMax / d, what, ": dimensions too large to read");
+    n *= std::size_t(d);
+  }
+  return n;
+}
+
+/// Whether an attribute or dataset holds exactly one value: H5Cpp's read into a std::string
+/// writes one value and, for a variable-length string, reads one pointer, so a null dataspace
+/// (no value: an uninitialised pointer) or an array (a write past that pointer) must not get
+/// there.
+bool is_scalar(const H5::DataSpace& space) { return space.getSimpleExtentType() == H5S_SCALAR; }
+
 std::vector<std::string> read_strings(const H5::DataSet& ds) {
   const auto dims = dims_of(ds);
-  const hsize_t n = dims.empty() ? 0 : dims[0];
+  // Every element, whatever the rank: a 2-D string array read into dims[0] pointers overflowed
+  // (qdgrasp_fuzz_hdf5, session 28; regressions/hdf5/strings_2d.h5).
+  const std::size_t n = dims.empty() ? 0 : element_count(dims, ds.getObjName());
   std::vector<char*> raw(n, nullptr);
   const H5::StrType type = utf8_string();
   if (n > 0) ds.read(raw.data(), type);
@@ -283,18 +304,17 @@ Hdf5Contents read_hdf5_here(const std::filesystem::path& file) {
       Hdf5Array a;
       a.path = path;
       const auto dims = dims_of(ds);
-      std::size_t n = 1;
-      for (const hsize_t d : dims) {
-        a.dims.push_back(std::size_t(d));
-        n *= std::size_t(d);
-      }
+      for (const hsize_t d : dims) a.dims.push_back(std::size_t(d));
+      const std::size_t n = element_count(dims, file.string() + ": /" + path);
       const H5T_class_t type = ds.getTypeClass();
       if (type == H5T_STRING) {
         a.kind = Hdf5Array::Kind::String;
         if (dims.empty()) {
-          std::string value;
-          ds.read(value, ds.getStrType());
-          a.strings.push_back(value);
+          if (is_scalar(ds.getSpace())) {  // else a null dataspace: no value
+            std::string value;
+            ds.read(value, ds.getStrType());
+            a.strings.push_back(value);
+          }
         } else {
           a.strings = read_strings(ds);
         }
@@ -312,7 +332,8 @@ Hdf5Contents read_hdf5_here(const std::filesystem::path& file) {
     }
     for (int i = 0; i < h5.getNumAttrs(); ++i) {
       const H5::Attribute attr = h5.openAttribute(unsigned(i));
-      if (attr.getTypeClass() != H5T_STRING) continue;
+      // qdgrasp writes scalar string attributes; arrays of strings are not read (is_scalar).
+      if (attr.getTypeClass() != H5T_STRING || !is_scalar(attr.getSpace())) continue;
       std::string value;
       attr.read(attr.getStrType(), value);
       out.attributes.emplace_back(attr.getName(), value);
@@ -387,21 +408,21 @@ void merge_acronym(const std::filesystem::path& out, const std::vector<std::file
       for (std::size_t k = 0; k < in.size(); ++k) {
         const H5::DataSet ds = in[k].openDataSet("grasps/" + path);
         const auto d = dims_of(ds);
-        hsize_t w = 1;
-        for (std::size_t i = 1; i < d.size(); ++i) w *= d[i];
+        const std::size_t all = element_count(d, inputs[k].string() + ": /grasps/" + path);
+        const hsize_t w = element_count({d.begin() + 1, d.end()}, inputs[k].string() + ": /grasps/" + path);
         QDGRASP_THROW_UNLESS(floating || w == width, inputs[k].string(), ": /grasps/", path,
                              " is narrower than the other inputs' and not a float dataset to pad");
         QDGRASP_THROW_UNLESS(d.size() <= 2 || w == width, inputs[k].string(), ": /grasps/", path,
                              " differs in shape from the other inputs'");
         if (floating) {
-          std::vector<double> v(rows[k] * w);
+          std::vector<double> v(all);
           if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
           for (hsize_t r = 0; r < rows[k]; ++r) {
             doubles.insert(doubles.end(), v.begin() + std::ptrdiff_t(r * w), v.begin() + std::ptrdiff_t((r + 1) * w));
             doubles.insert(doubles.end(), width - w, std::numeric_limits<double>::quiet_NaN());
           }
         } else {
-          std::vector<std::int64_t> v(rows[k] * w);
+          std::vector<std::int64_t> v(all);
           if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_INT64);
           ints.insert(ints.end(), v.begin(), v.end());
         }
@@ -425,7 +446,7 @@ void merge_acronym(const std::filesystem::path& out, const std::vector<std::file
     for (int a = 0; a < in[0].getNumAttrs(); ++a) {
       const H5::Attribute attr = in[0].openAttribute(unsigned(a));
       const std::string name = attr.getName();
-      if (name == "seed" || name == "config") continue;
+      if (name == "seed" || name == "config" || attr.getTypeClass() != H5T_STRING || !is_scalar(attr.getSpace())) continue;
       std::string value;
       attr.read(attr.getStrType(), value);
       attribute(h5, name, value);

@@ -74,6 +74,24 @@ def test_read_grasps_shapes_and_dtypes(runs):
         qdgrasp.read_run(py_dir / "meshes")
 
 
+def test_read_grasps_any_rank_of_strings(tmp_path):
+    """Strings of any rank come back whole (a 2-D array read into its first dimension's pointers
+    overflowed the buffer: qdgrasp_fuzz_hdf5, session 28); a string dataset with no value reads as
+    '', and attributes that are arrays of strings are left out (qdgrasp writes scalars)."""
+    h5py = pytest.importorskip("h5py")
+    f = tmp_path / "strings.h5"
+    text = h5py.string_dtype()
+    with h5py.File(f, "w") as h:
+        h.create_dataset("names", data=np.array([["a", "b", "c"], ["d", "e", "f"]], dtype=object), dtype=text)
+        h.create_dataset("nothing", data=h5py.Empty(text))
+        h.attrs.create("list", data=np.array(["x", "y", "z"], dtype=object), dtype=text)
+        h.attrs["format"] = "scalar"
+    got = qdgrasp.read_grasps(f)
+    assert got["names"] == ["a", "b", "c", "d", "e", "f"]
+    assert got["nothing"] == ""
+    assert got["attrs"] == {"format": "scalar"}
+
+
 def test_stop_from_the_callback(scene, tmp_path):
     hand, mug = scene
     out = qdgrasp.run(hand, mug, "contact_rand", seed=0, out=tmp_path / "r", on_generation=lambda s: False, **SMALL)
