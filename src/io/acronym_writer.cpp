@@ -408,8 +408,9 @@ void merge_acronym(const std::filesystem::path& out, const std::vector<std::file
       for (std::size_t k = 0; k < in.size(); ++k) {
         const H5::DataSet ds = in[k].openDataSet("grasps/" + path);
         const auto d = dims_of(ds);
-        const std::size_t all = element_count(d, inputs[k].string() + ": /grasps/" + path);
-        const hsize_t w = element_count({d.begin() + 1, d.end()}, inputs[k].string() + ": /grasps/" + path);
+        const std::string what = inputs[k].string() + ": /grasps/" + path;
+        const hsize_t w = element_count({d.begin() + 1, d.end()}, what);  // one row's elements
+        const std::size_t all = element_count(d, what);
         QDGRASP_THROW_UNLESS(floating || w == width, inputs[k].string(), ": /grasps/", path,
                              " is narrower than the other inputs' and not a float dataset to pad");
         QDGRASP_THROW_UNLESS(d.size() <= 2 || w == width, inputs[k].string(), ": /grasps/", path,
