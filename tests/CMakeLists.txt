@@ -15,6 +15,7 @@ add_executable(qdgrasp_test_qd
   qd/test_replacement.cpp
   qd/test_selectors.cpp
   qd/test_bandit.cpp
+  qd/test_surrogate.cpp
   qd/test_variation.cpp
   qd/test_cma_es.cpp
   qd/test_emitters.cpp

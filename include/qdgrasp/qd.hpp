@@ -15,6 +15,7 @@
 #include "qdgrasp/qd/scheduler.hpp"
 #include "qdgrasp/qd/selectors.hpp"
 #include "qdgrasp/qd/stop.hpp"
+#include "qdgrasp/qd/surrogate.hpp"
 #include "qdgrasp/qd/types.hpp"
 #include "qdgrasp/qd/variation.hpp"
 #include "qdgrasp/version.hpp"

@@ -82,6 +82,11 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "evaluation_cost"}, x.evaluation_cost);
   f(Path{"explore", "redraw_cost"}, x.redraw_cost);
   f(Path{"explore", "valid_cost"}, x.valid_cost);
+  f(Path{"explore", "screen"}, x.screen);
+  f(Path{"explore", "screen_ratio"}, x.screen_ratio);
+  f(Path{"explore", "screen_neighbours"}, x.screen_neighbours);
+  f(Path{"explore", "screen_prior"}, x.screen_prior);
+  f(Path{"explore", "screen_angle"}, x.screen_angle);
   auto& p = c.physics;
   // The preset first: load_run_config applies it before the protocol keys, which override it.
   f(Path{"physics"}, p.physics);

@@ -107,7 +107,7 @@ void write_stats_row(std::ostream& stats, const pipeline::IterationStats& s, con
         << s.robust_cells - previous.robust_cells << ','
         << (new_evaluations > 0 ? double(new_cells) / double(new_evaluations) : 0.0) << ','
         << (new_cpu > 0 ? double(new_cells) / new_cpu : 0.0) << ',' << s.success_poses << ',' << s.candidates_redrawn
-        << ',';
+        << ',' << s.candidates_screened << ',';
   // The explore methods' portfolio (empty for the paper's methods): arm:share;arm:share...
   for (std::size_t a = 0; a < s.arm_shares.size(); ++a) {
     stats << (a ? ";" : "") << s.arm_shares[a].first << ':' << s.arm_shares[a].second;
@@ -126,7 +126,8 @@ constexpr const char* kStatsHeader =
     "generation,evaluations,evaluations_all,wall_seconds,archive_size,dataset_size,successes,robust,success_cells,"
     "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
     "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
-    "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,success_poses,candidates_redrawn,arm_shares,"
+    "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,success_poses,candidates_redrawn,candidates_screened,"
+    "arm_shares,"
     "arm_yields\n";
 
 nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& config, const RunResult& r,
@@ -174,6 +175,7 @@ nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& c
       {"outcome_cells", last.outcome_cells},
       {"qd_score", last.qd_score},
       {"candidates_redrawn", last.candidates_redrawn},
+      {"candidates_screened", last.candidates_screened},
       {"arm_shares", arm_shares},
       {"arm_yields", arm_yields},
       {"seconds", {{"evaluation", last.evaluation_seconds}, {"bookkeeping", last.bookkeeping_seconds}, {"io", io_seconds},

@@ -16,6 +16,7 @@
 #include "qdgrasp/qd/archive.hpp"
 #include "qdgrasp/qd/bandit.hpp"
 #include "qdgrasp/qd/selectors.hpp"
+#include "qdgrasp/qd/surrogate.hpp"
 #include "qdgrasp/qd/variation.hpp"
 
 namespace qdgrasp::pipeline {
@@ -77,6 +78,13 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
                        redraw_cost);
   QDGRASP_THROW_UNLESS(std::isfinite(valid_cost) && valid_cost >= 0.0, "explore.valid_cost: must be >= 0, got ",
                        valid_cost);
+  QDGRASP_THROW_UNLESS(std::isfinite(screen_ratio) && screen_ratio >= 0.0 && screen_ratio <= 1.0,
+                       "explore.screen_ratio: must be in [0, 1], got ", screen_ratio);
+  QDGRASP_THROW_UNLESS(screen_neighbours > 0, "explore.screen_neighbours: must be > 0");
+  QDGRASP_THROW_UNLESS(std::isfinite(screen_prior) && screen_prior > 0.0, "explore.screen_prior: must be > 0, got ",
+                       screen_prior);
+  QDGRASP_THROW_UNLESS(std::isfinite(screen_angle) && screen_angle > 0.0, "explore.screen_angle: must be > 0, got ",
+                       screen_angle);
 }
 
 void SearchConfig::validate() const {
@@ -482,13 +490,18 @@ struct GraspSearch::Impl {
     // out: `dead_after` candidates evaluated there without a success) or claimed in this batch.
     // The descriptor is the base position (protocol 8.4), known once the prior has mapped the
     // genome. `cell`: where it maps, if it maps.
-    const auto known = [&](const Eigen::Ref<const qd::Vector>& genome, std::optional<PositionCell>& cell) {
+    // `pose`: the base pose it maps to, if it maps (and the rules or the screen asked for it).
+    const auto known = [&](const Eigen::Ref<const qd::Vector>& genome, std::optional<PositionCell>& cell,
+                           std::optional<Eigen::Isometry3d>& pose) {
       cell.reset();
+      pose.reset();
       if (reusing() && done.contains(genome_key(genome))) return true;
-      if (!opt.skip_known_cells) return false;
+      if (!opt.skip_known_cells && !opt.screen) return false;
       const auto mapped = prior->map(genome, scene, *gripper);
       const auto* g = std::get_if<prior::Grasp>(&mapped);
       if (!g) return false;
+      pose = g->base_pose;
+      if (!opt.skip_known_cells) return false;
       cell = cell_of(g->base_pose.translation());
       if (robust_in.contains(*cell) || claimed.contains(*cell)) return true;
       if (const auto t = tried_in.find(*cell); t != tried_in.end() && t->second >= opt.dead_after) return true;
@@ -503,8 +516,25 @@ struct GraspSearch::Impl {
       return t == tried_in.end() || t->second < opt.dead_after;
     };
 
+    // The success screen (explore.screen; qd/surrogate.hpp): the valid grasps evaluated so far,
+    // by base position in cells and orientation (two columns of the rotation: the third follows).
+    qd::NeighbourEstimate screen(9, {opt.screen_neighbours, opt.screen_prior});
+    const auto features = [&](const Eigen::Isometry3d& pose) {
+      Eigen::Matrix<double, 9, 1> f;
+      f << pose.translation() / config.cell_size, pose.linear().col(0) / opt.screen_angle,
+          pose.linear().col(2) / opt.screen_angle;
+      return f;
+    };
+    // A candidate its neighbours say is likely to fail: below screen_ratio times the run's rate.
+    const auto doubtful = [&](const std::optional<Eigen::Isometry3d>& pose) {
+      if (!opt.screen || !pose || screen.size() == 0) return false;
+      return screen.probability(features(*pose)) < opt.screen_ratio * screen.base_rate();
+    };
+
     const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
+      // What the screen knows: every valid grasp evaluated before this round.
+      if (opt.screen) screen.refresh();
       // Until a grasp is archived there are no parents: the whole batch is prior samples.
       std::vector<std::size_t> counts(arms, 0);
       if (opt.shares_of_valid) {  // the same shares, among the valid evaluations
@@ -559,7 +589,8 @@ struct GraspSearch::Impl {
               }
             }
             std::optional<PositionCell> cell;
-            bool repeat = known(child, cell);
+            std::optional<Eigen::Isometry3d> pose;
+            bool repeat = known(child, cell, pose);
             const auto keep_for_last_draw = [&] {
               fallback_cell = cell;
               fallback = child;
@@ -582,6 +613,10 @@ struct GraspSearch::Impl {
               parent_cell = fallback_parent;
               cell = fallback_cell;
             }
+            if (!repeat && t + 1 < opt.tries && doubtful(pose)) {
+              repeat = true;
+              ++stats.candidates_screened;
+            }
             if (!repeat || t + 1 == opt.tries) {
               if (cell) claimed.insert(*cell);
               break;
@@ -601,6 +636,7 @@ struct GraspSearch::Impl {
       ++evaluated_by[o.arm];
       valid_by[o.arm] += r.result.is_valid ? 1 : 0;
       if (r.result.status != eval::Status::InvalidPose) ++tried_in[cell_of(r.grasp.base_pose.translation())];
+      if (opt.screen && r.result.is_valid) screen.add(features(r.grasp.base_pose), r.result.success);
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };
 

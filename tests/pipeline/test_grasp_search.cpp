@@ -44,6 +44,13 @@ struct Fixture {
     auto mug = std::make_shared<const geometry::ObjectModel>(geometry::builtin_object("mug"));
     return {mug, std::make_shared<const eval::BulletEvaluator>(hand, mug)};
   }
+  /// A search whose explore settings `edit` makes bad is refused, naming `field`.
+  template <typename Edit>
+  void check_refused(const std::string& method, Edit edit, const std::string& field) const {
+    auto bad = config(method, 30);
+    edit(bad.explore);
+    CHECK_THROWS_WITH(pipeline::GraspSearch(hand, object, evaluator, bad), Catch::Contains(field));
+  }
   std::vector<pipeline::GraspRecord> dataset(const pipeline::SearchConfig& c, pipeline::IterationStats* last = nullptr) const {
     std::vector<pipeline::GraspRecord> out;
     pipeline::GraspSearch search(hand, object, evaluator, c);
@@ -238,24 +245,12 @@ TEST_CASE("Explore: settled cells are not simulated again, no genome twice, one 
     REQUIRE(a[i].result.fitness == b[i].result.fitness);
   }
   // Bad settings name the field.
-  auto bad = f.config("contact_explore", 30);
-  bad.explore.sigmas = {0.1, -0.2};
-  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.sigmas"));
-  bad = f.config("contact_explore", 30);
-  bad.explore.p_min = 0.5;
-  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
-  bad = f.config("contact_explore", 30);
-  bad.explore.robust_reward = -1.0;
-  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.robust_reward"));
-  bad = f.config("contact_explore", 30);
-  bad.explore.valid_cost = -1.0;
-  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.valid_cost"));
-  bad = f.config("contact_explore", 30);
-  bad.explore.sharpness = 0.0;
-  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.sharpness"));
-  bad = f.config("mixture_explore", 30);
-  bad.explore.p_min = 0.15;  // 7 arms: at most 1 / 7
-  CHECK_THROWS_WITH(pipeline::GraspSearch(f.hand, f.object, f.evaluator, bad), Catch::Contains("explore.p_min"));
+  f.check_refused("contact_explore", [](auto& x) { x.sigmas = {0.1, -0.2}; }, "explore.sigmas");
+  f.check_refused("contact_explore", [](auto& x) { x.p_min = 0.5; }, "explore.p_min");
+  f.check_refused("contact_explore", [](auto& x) { x.robust_reward = -1.0; }, "explore.robust_reward");
+  f.check_refused("contact_explore", [](auto& x) { x.valid_cost = -1.0; }, "explore.valid_cost");
+  f.check_refused("contact_explore", [](auto& x) { x.sharpness = 0.0; }, "explore.sharpness");
+  f.check_refused("mixture_explore", [](auto& x) { x.p_min = 0.15; }, "explore.p_min");  // 7 arms: at most 1 / 7
 }
 
 TEST_CASE("Explore: robust parents make the later successes more robust", "[pipeline][explore]") {
@@ -325,6 +320,55 @@ TEST_CASE("Explore: robust_fallback spends the draws that find nothing new on ce
   const Count two_threads = count(true, 2);  // the fallback is decided as the batch is drawn
   CHECK(two_threads.into_unrobust == on.into_unrobust);
   CHECK(two_threads.robust_cells == on.robust_cells);
+}
+
+TEST_CASE("Explore: the success screen re-draws candidates its neighbours say will fail, one dataset for any thread count",
+          "[pipeline][explore]") {
+  const Fixture f;
+  const auto [mug, mug_evaluator] = f.mug_scene();
+  // The success rate of the valid evaluations after the first batch (prior samples for both,
+  // unscreened: the screen knows nothing yet).
+  struct Count {
+    std::size_t valid = 0, successes = 0, screened = 0, records = 0;
+    [[nodiscard]] double rate() const { return double(successes) / double(valid); }
+  };
+  const auto count = [&](bool screen, unsigned threads = 1) {
+    auto c = f.config("contact_explore", 300, threads);
+    c.explore.screen = screen;
+    pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
+    Count n;
+    const auto stats = search.run({}, [&](std::span<const pipeline::GraspRecord> evaluated) {
+      for (const auto& r : evaluated) {
+        n.records += 1;
+        if (r.generation == 0 || !r.result.is_valid) continue;
+        ++n.valid;
+        n.successes += r.result.success ? 1 : 0;
+      }
+    });
+    n.screened = stats.candidates_screened;
+    CHECK(stats.candidates_screened <= stats.candidates_redrawn);
+    return n;
+  };
+  const Count off = count(false), on = count(true);
+  INFO("success rate of later valid evaluations: " << off.rate() << " unscreened, " << on.rate() << " screened ("
+       << on.screened << " candidates screened out)");
+  REQUIRE(off.valid > 0);
+  REQUIRE(on.valid > 0);
+  CHECK(off.screened == 0);
+  CHECK(on.screened > 0);
+  CHECK(on.rate() > off.rate());
+  const Count two_threads = count(true, 2);  // the screen learns between rounds, not during one
+  CHECK(two_threads.screened == on.screened);
+  CHECK(two_threads.successes == on.successes);
+  CHECK(two_threads.records == on.records);
+}
+
+TEST_CASE("Explore: a success screen's settings are checked, naming the field", "[pipeline][explore]") {
+  const Fixture f;
+  f.check_refused("contact_explore", [](auto& x) { x.screen_ratio = 1.5; }, "explore.screen_ratio");
+  f.check_refused("contact_explore", [](auto& x) { x.screen_neighbours = 0; }, "explore.screen_neighbours");
+  f.check_refused("contact_explore", [](auto& x) { x.screen_prior = 0.0; }, "explore.screen_prior");
+  f.check_refused("contact_explore", [](auto& x) { x.screen_angle = -1.0; }, "explore.screen_angle");
 }
 
 TEST_CASE("Explore: resample_missing simulates no valid grasp it does not keep", "[pipeline][explore]") {

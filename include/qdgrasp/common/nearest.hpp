@@ -1,5 +1,6 @@
 // qdgrasp/common/nearest.hpp: nearest-neighbour queries over a fixed point set (nanoflann
-// KD-tree), used by CVT archives (nearest centroid) and surface samples (nearest contact point).
+// KD-tree), used by CVT archives (nearest centroid), surface samples (nearest contact point) and
+// the explore methods' success screen (qd/surrogate.hpp: the k nearest evaluated grasps).
 //
 // NearestIndex owns its points (one per column) and the tree that refers to them, so it is
 // neither copyable nor movable; hold it by (shared_)ptr. Queries are const and thread-safe.
@@ -8,9 +9,11 @@
 #include <nanoflann.hpp>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace qdgrasp {
 
@@ -53,6 +56,20 @@ class NearestIndex {
     double distance_sq = 0.0;
     tree_->knnSearch(query, 1, &index, &distance_sq);
     return index;
+  }
+
+  /// The `k` nearest points to `query` (at most points.cols()): their indices and squared
+  /// distances, nearest first, into `indices` and `distances_sq` (resized); the count found.
+  std::size_t nearest(const double* query, std::size_t k, std::vector<std::uint32_t>& indices,
+                      std::vector<double>& distances_sq) const {
+    k = std::min(k, static_cast<std::size_t>(points.cols()));
+    indices.resize(k);
+    distances_sq.resize(k);
+    if (k == 0) return 0;
+    const std::size_t found = tree_->knnSearch(query, k, indices.data(), distances_sq.data());
+    indices.resize(found);
+    distances_sq.resize(found);
+    return found;
   }
 
   const Eigen::MatrixXd points;

@@ -147,6 +147,19 @@ struct ExploreOptions {
   /// overlap the object at the same share (on the Panda / banana the floor of 2% of the
   /// candidates was 0.7% of the valid evaluations for the contact prior, 5.4% for robust_retry).
   bool shares_of_valid = false;
+  /// Success screen (qd::NeighbourEstimate, qd/surrogate.hpp): before a candidate in a new cell is
+  /// simulated, its success probability is estimated from the `screen_neighbours` nearest valid
+  /// grasps the run has evaluated (features: the base position in cells of `cell_size`, the first
+  /// and third columns of the base orientation over `screen_angle`), shrunk towards the run's
+  /// success rate by `screen_prior` (a pseudo-count); a candidate estimated below `screen_ratio`
+  /// times that rate is re-drawn like one in a settled cell (a slot's last draw is taken as it
+  /// is). Every simulated failure spends one unit of the budget (protocol 1.3) for nothing: on the
+  /// Panda / banana 18% of mixture_explore's valid evaluations to 2,000 failed (docs/results.md).
+  bool screen = false;
+  double screen_ratio = 0.85;
+  std::size_t screen_neighbours = 10;
+  double screen_prior = 0.3;
+  double screen_angle = 0.5;
   /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
   void validate(std::size_t prior_arms = 1) const;
 };
@@ -237,6 +250,9 @@ struct IterationStats {
   /// Algorithm::Explore: candidates re-drawn before evaluation (cumulative: their cell was settled
   /// or claimed, or the genome had been simulated), and each arm's share of the last batch.
   std::size_t candidates_redrawn = 0;
+  /// Algorithm::Explore with explore.screen: of those, the candidates in a new cell re-drawn because
+  /// the success screen estimated them likely to fail (cumulative).
+  std::size_t candidates_screened = 0;
   std::vector<std::pair<std::string, double>> arm_shares;
   /// Algorithm::Explore: what each arm of the portfolio made and bought since the run started
   /// (cumulative, in arm_shares' order), the bandit's own accounting: which emitters earn their keep.
