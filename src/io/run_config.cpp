@@ -87,6 +87,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "screen_neighbours"}, x.screen_neighbours);
   f(Path{"explore", "screen_prior"}, x.screen_prior);
   f(Path{"explore", "screen_angle"}, x.screen_angle);
+  f(Path{"explore", "screen_choices"}, x.screen_choices);
   auto& p = c.physics;
   // The preset first: load_run_config applies it before the protocol keys, which override it.
   f(Path{"physics"}, p.physics);

@@ -85,6 +85,8 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
                        screen_prior);
   QDGRASP_THROW_UNLESS(std::isfinite(screen_angle) && screen_angle > 0.0, "explore.screen_angle: must be > 0, got ",
                        screen_angle);
+  QDGRASP_THROW_UNLESS(screen_choices > 0 && screen_choices <= tries, "explore.screen_choices: must be in [1, tries = ",
+                       tries, "], got ", screen_choices);
 }
 
 void SearchConfig::validate() const {
@@ -525,11 +527,18 @@ struct GraspSearch::Impl {
           pose.linear().col(2) / opt.screen_angle;
       return f;
     };
-    // A candidate its neighbours say is likely to fail: below screen_ratio times the run's rate.
-    const auto doubtful = [&](const std::optional<Eigen::Isometry3d>& pose) {
-      if (!opt.screen || !pose || screen.size() == 0) return false;
-      return screen.probability(features(*pose)) < opt.screen_ratio * screen.base_rate();
+    // Its estimated success probability (the run's rate where the screen knows nothing yet).
+    const auto success_estimate = [&](const std::optional<Eigen::Isometry3d>& pose) {
+      return pose ? screen.probability(features(*pose)) : screen.base_rate();
     };
+    // The slot's candidates that passed the rules and the screen's bar, kept for screen_choices.
+    struct Choice {
+      qd::Vector child;
+      std::size_t parent_cell;
+      std::optional<PositionCell> cell;
+      double estimate;
+    };
+    std::optional<Choice> choice;
 
     const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
@@ -556,6 +565,8 @@ struct GraspSearch::Impl {
           std::size_t parent_cell = kNoParent;
           std::optional<PositionCell> fallback_cell;  // robust_fallback's draw (in `fallback`), if made
           std::size_t fallback_parent = kNoParent;
+          choice.reset();
+          std::size_t passed = 0;  // candidates that passed the rules and the screen's bar
           for (std::size_t t = 0; t < opt.tries; ++t) {
             // A mutation arm whose draws all land in known cells (a small sigma inside a settled
             // region) takes a prior sample for its last draw.
@@ -613,9 +624,25 @@ struct GraspSearch::Impl {
               parent_cell = fallback_parent;
               cell = fallback_cell;
             }
-            if (!repeat && t + 1 < opt.tries && doubtful(pose)) {
-              repeat = true;
-              ++stats.candidates_screened;
+            // The success screen: below the bar, a candidate is re-drawn; with screen_choices, the
+            // first that many above it are compared and the likeliest to succeed is simulated.
+            if (!repeat && t + 1 < opt.tries && opt.screen && screen.size() > 0) {
+              const double estimate = success_estimate(pose);
+              if (estimate < opt.screen_ratio * screen.base_rate()) {
+                repeat = true;
+                ++stats.candidates_screened;
+              } else if (opt.screen_choices > 1) {
+                if (!choice || estimate > choice->estimate) choice = Choice{child, parent_cell, cell, estimate};
+                repeat = ++passed < opt.screen_choices;
+              }
+            }
+            // The candidate chosen among those compared (at the last draw: the best found so far).
+            if (choice && (!repeat || t + 1 == opt.tries)) {
+              stats.candidates_screened += passed - 1;
+              child = choice->child;
+              parent_cell = choice->parent_cell;
+              cell = choice->cell;
+              repeat = false;
             }
             if (!repeat || t + 1 == opt.tries) {
               if (cell) claimed.insert(*cell);

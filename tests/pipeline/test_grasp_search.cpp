@@ -332,9 +332,10 @@ TEST_CASE("Explore: the success screen re-draws candidates its neighbours say wi
     std::size_t valid = 0, successes = 0, screened = 0, records = 0;
     [[nodiscard]] double rate() const { return double(successes) / double(valid); }
   };
-  const auto count = [&](bool screen, unsigned threads = 1) {
+  const auto count = [&](bool screen, unsigned threads = 1, std::size_t choices = 1) {
     auto c = f.config("contact_explore", 300, threads);
     c.explore.screen = screen;
+    c.explore.screen_choices = choices;
     pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
     Count n;
     const auto stats = search.run({}, [&](std::span<const pipeline::GraspRecord> evaluated) {
@@ -357,6 +358,11 @@ TEST_CASE("Explore: the success screen re-draws candidates its neighbours say wi
   CHECK(off.screened == 0);
   CHECK(on.screened > 0);
   CHECK(on.rate() > off.rate());
+  // Comparing two candidates per slot turns more away, and the likelier one succeeds more often.
+  const Count chosen = count(true, 1, 2);
+  INFO("with screen_choices 2: " << chosen.rate() << " (" << chosen.screened << " turned away)");
+  CHECK(chosen.screened > on.screened);
+  CHECK(chosen.rate() > off.rate());
   const Count two_threads = count(true, 2);  // the screen learns between rounds, not during one
   CHECK(two_threads.screened == on.screened);
   CHECK(two_threads.successes == on.successes);
@@ -369,6 +375,8 @@ TEST_CASE("Explore: a success screen's settings are checked, naming the field", 
   f.check_refused("contact_explore", [](auto& x) { x.screen_neighbours = 0; }, "explore.screen_neighbours");
   f.check_refused("contact_explore", [](auto& x) { x.screen_prior = 0.0; }, "explore.screen_prior");
   f.check_refused("contact_explore", [](auto& x) { x.screen_angle = -1.0; }, "explore.screen_angle");
+  f.check_refused("contact_explore", [](auto& x) { x.screen_choices = 0; }, "explore.screen_choices");
+  f.check_refused("contact_explore", [](auto& x) { x.screen_choices = x.tries + 1; }, "explore.screen_choices");
 }
 
 TEST_CASE("Explore: resample_missing simulates no valid grasp it does not keep", "[pipeline][explore]") {

@@ -160,6 +160,9 @@ struct ExploreOptions {
   std::size_t screen_neighbours = 10;
   double screen_prior = 0.3;
   double screen_angle = 0.5;
+  /// With the screen, the first `screen_choices` candidates of a slot that pass the rules and the
+  /// bar are compared and the one estimated likeliest to succeed is simulated (1: the first).
+  std::size_t screen_choices = 1;
   /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
   void validate(std::size_t prior_arms = 1) const;
 };
@@ -250,8 +253,8 @@ struct IterationStats {
   /// Algorithm::Explore: candidates re-drawn before evaluation (cumulative: their cell was settled
   /// or claimed, or the genome had been simulated), and each arm's share of the last batch.
   std::size_t candidates_redrawn = 0;
-  /// Algorithm::Explore with explore.screen: of those, the candidates in a new cell re-drawn because
-  /// the success screen estimated them likely to fail (cumulative).
+  /// Algorithm::Explore with explore.screen: of those, the candidates that passed the cell rules and
+  /// were turned away by the success screen (below its bar, or not the likeliest of screen_choices).
   std::size_t candidates_screened = 0;
   std::vector<std::pair<std::string, double>> arm_shares;
   /// Algorithm::Explore: what each arm of the portfolio made and bought since the run started
