@@ -46,6 +46,12 @@ explore:
   robust_retry: false
   retry_sigma: 0.02
   shares_of_valid: false
+  screen: true
+  screen_ratio: 0.95
+  screen_neighbours: 10
+  screen_prior: 0.3
+  screen_angle: 0.5
+  screen_choices: 2
 physics: default
 protocol:
   time_step: 0.0041666666666666666
