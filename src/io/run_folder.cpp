@@ -127,8 +127,7 @@ constexpr const char* kStatsHeader =
     "qd_score,outcome_cells,coverage,robust_coverage,evaluation_seconds,bookkeeping_seconds,io_seconds,"
     "evaluations_reused,cpu_seconds,robust_cells,new_success_cells,new_robust_cells,"
     "new_success_cells_per_evaluation,new_success_cells_per_cpu_second,success_poses,candidates_redrawn,candidates_screened,"
-    "arm_shares,"
-    "arm_yields\n";
+    "arm_shares,arm_yields\n";
 
 nlohmann::json summary_json(const RunConfig& rc, const pipeline::SearchConfig& config, const RunResult& r,
                             double io_seconds, double checkpoint_seconds, bool resumed, const std::string& mesh_name,

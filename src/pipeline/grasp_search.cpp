@@ -531,14 +531,14 @@ struct GraspSearch::Impl {
     const auto success_estimate = [&](const std::optional<Eigen::Isometry3d>& pose) {
       return pose ? screen.probability(features(*pose)) : screen.base_rate();
     };
-    // The slot's candidates that passed the rules and the screen's bar, kept for screen_choices.
+    // A slot's best candidate so far among those that passed the rules and the screen's bar
+    // (screen_choices).
     struct Choice {
       qd::Vector child;
       std::size_t parent_cell;
       std::optional<PositionCell> cell;
       double estimate;
     };
-    std::optional<Choice> choice;
 
     const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
@@ -565,7 +565,7 @@ struct GraspSearch::Impl {
           std::size_t parent_cell = kNoParent;
           std::optional<PositionCell> fallback_cell;  // robust_fallback's draw (in `fallback`), if made
           std::size_t fallback_parent = kNoParent;
-          choice.reset();
+          std::optional<Choice> choice;
           std::size_t passed = 0;  // candidates that passed the rules and the screen's bar
           for (std::size_t t = 0; t < opt.tries; ++t) {
             // A mutation arm whose draws all land in known cells (a small sigma inside a settled
