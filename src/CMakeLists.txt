@@ -105,7 +105,7 @@ qdgrasp_add_component(pipeline
 # ---- qdgrasp::io: datasets users load (ACRONYM HDF5) ----------------------------------------
 # Through pkg-config (Debian's hdf5.pc) rather than FindHDF5, whose checks need the C language in
 # every project that links a static qdgrasp.
-pkg_check_modules(QDGRASP_HDF5 REQUIRED IMPORTED_TARGET hdf5)
+pkg_check_modules(QDGRASP_HDF5 REQUIRED IMPORTED_TARGET GLOBAL hdf5)
 find_library(QDGRASP_HDF5_CPP_LIBRARY NAMES hdf5_cpp hdf5_serial_cpp HINTS ${QDGRASP_HDF5_LIBRARY_DIRS} REQUIRED)
 qdgrasp_add_component(io
   SOURCES io/acronym_writer.cpp io/coverage.cpp io/run_config.cpp io/plots.cpp io/scene_writer.cpp io/export.cpp

@@ -204,3 +204,4 @@ foreach(name IN ITEMS run_config tables mesh object urdf hdf5)
   # stopped after 5 s (common/isolated.hpp).
   set_tests_properties(fuzz_regressions_${name} PROPERTIES ENVIRONMENT "QDGRASP_READER_TIMEOUT=5")
 endforeach()
+target_link_libraries(qdgrasp_fuzz_replay_hdf5 PRIVATE PkgConfig::QDGRASP_HDF5)  # fuzz_hdf5.cpp's libhdf5_alone

@@ -11,3 +11,5 @@ foreach(name IN ITEMS run_config tables mesh object urdf hdf5)
   target_link_options(qdgrasp_fuzz_${name} PRIVATE -fsanitize=fuzzer)
   add_dependencies(qdgrasp_fuzzers qdgrasp_fuzz_${name})
 endforeach()
+# The HDF5 harness reads each file through libhdf5's C API alone too (fuzz_hdf5.cpp).
+target_link_libraries(qdgrasp_fuzz_hdf5 PRIVATE PkgConfig::QDGRASP_HDF5)

@@ -51,17 +51,22 @@ inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
+/// Whether a reader process's crash is the third-party library's alone (see fuzz_hdf5.cpp); by
+/// default it is never: our code runs in that process too.
+inline bool no_third_party_crash() { return false; }
+
 /// Runs `parse`; a qdgrasp::Error (the documented answer to bad input) is swallowed, and its
-/// message must name something (an empty message is a finding too).
-template <typename F>
-void expect_clear_errors(F&& parse) {
+/// message must name something (an empty message is a finding too). A reader process that
+/// crashed is a finding unless `third_party_fails()` says the library fails on the file by itself.
+template <typename F, typename G = bool (*)()>
+void expect_clear_errors(F&& parse, G&& third_party_fails = no_third_party_crash) {
   try {
     parse();
   } catch (const qdgrasp::IsolatedFailure& e) {
     // A third-party reader that hung was stopped: the error users get, and assimp's or libhdf5's
     // bug, not ours (README.md, "Findings"). A crash or a sanitizer exit of the reader process
     // is a finding: our code runs there too.
-    if (std::string_view(e.what()).find("did not finish") == std::string_view::npos) {
+    if (std::string_view(e.what()).find("did not finish") == std::string_view::npos && !third_party_fails()) {
       std::fprintf(stderr, "reader process: %s\n", e.what());
       std::abort();
     }
