@@ -5,11 +5,12 @@
 // read past its heap in H5HG_read, h5py crashes on the same file). qdgrasp's reader runs in a
 // process of its own (common/isolated.hpp), so users get an error naming the file, but the crash
 // is still reported here, where our code could be the cause. It is libhdf5's own when libhdf5
-// alone fails on the same file: `libhdf5_alone` reads every dataset and attribute through the C
+// alone fails on the same file: `libhdf5_alone_fails` reads every dataset and attribute through the C
 // API in the file's native types, as any HDF5 reader does, with no qdgrasp code between. Only when
 // that reads the file cleanly is a crash of our reader a finding.
 #include <hdf5.h>
 
+#include <optional>
 #include <vector>
 
 #include "fuzz_support.hpp"
@@ -88,7 +89,9 @@ bool libhdf5_alone_fails(const std::filesystem::path& file) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace qdgrasp;
   const auto file = fuzz::scratch_file("grasps.h5", fuzz::as_text(data, size));
-  const auto third_party = [&] { return libhdf5_alone_fails(file); };
+  // Asked only after a crash of ours, and once per input whichever reader crashed.
+  std::optional<bool> alone;
+  const auto third_party = [&] { return alone ? *alone : *(alone = libhdf5_alone_fails(file)); };
   fuzz::expect_clear_errors([&] { (void)io::read_hdf5(file); }, third_party);
   fuzz::expect_clear_errors([&] { (void)io::acronym_grasp_count(file); }, third_party);
   return 0;

@@ -65,7 +65,7 @@ void expect_clear_errors(F&& parse, G&& third_party_fails = no_third_party_crash
   } catch (const qdgrasp::IsolatedFailure& e) {
     // A third-party reader that hung was stopped: the error users get, and assimp's or libhdf5's
     // bug, not ours (README.md, "Findings"). A crash or a sanitizer exit of the reader process
-    // is a finding: our code runs there too.
+    // is a finding, since our code runs there too, unless the library alone fails on the file.
     if (std::string_view(e.what()).find("did not finish") == std::string_view::npos && !third_party_fails()) {
       std::fprintf(stderr, "reader process: %s\n", e.what());
       std::abort();
