@@ -85,8 +85,11 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
                        screen_prior);
   QDGRASP_THROW_UNLESS(std::isfinite(screen_angle) && screen_angle > 0.0, "explore.screen_angle: must be > 0, got ",
                        screen_angle);
-  QDGRASP_THROW_UNLESS(screen_choices > 0 && screen_choices <= tries, "explore.screen_choices: must be in [1, tries = ",
-                       tries, "], got ", screen_choices);
+  // The screen is on by default with two choices: a run that lowers `tries` below them is told
+  // which field to lower with it (a screen that is off compares nothing).
+  QDGRASP_THROW_UNLESS(screen_choices > 0 && (!screen || screen_choices <= tries),
+                       "explore.screen_choices: must be in [1, tries = ", tries, "], got ", screen_choices,
+                       " (lower it with explore.tries, or set explore.screen: false)");
 }
 
 void SearchConfig::validate() const {

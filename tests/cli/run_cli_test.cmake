@@ -57,7 +57,12 @@ execute_process(COMMAND ${QDGRASP} run --hand builtin:parallel --object builtin:
 file(READ ${WORK}/default_batch/config.yaml default_batch_config)
 file(READ ${WORK}/default_batch/summary.json default_batch_summary)
 string(JSON default_batch_evaluations GET "${default_batch_summary}" evaluations)
-if(NOT rc EQUAL 0 OR NOT default_batch_config MATCHES "\nbatch_size: 100\n" OR NOT default_batch_evaluations EQUAL 130)
+# Two generations (stats.csv: a header and two rows) of at least 30 + 100: re-sampling only what is
+# missing (explore.resample_missing) keeps every valid candidate, so a batch may hold a few more.
+file(STRINGS ${WORK}/default_batch/stats.csv default_batch_rows)
+list(LENGTH default_batch_rows default_batch_rows)
+if(NOT rc EQUAL 0 OR NOT default_batch_config MATCHES "\nbatch_size: 100\n" OR default_batch_evaluations LESS 130
+   OR NOT default_batch_rows EQUAL 3)
   message(FATAL_ERROR "contact_explore without --batch: exit ${rc}, ${default_batch_evaluations} evaluations "
                       "(expected generations of 30 and 100), config.yaml:\n${default_batch_config}\n${stderr}")
 endif()

@@ -377,6 +377,11 @@ TEST_CASE("Explore: a success screen's settings are checked, naming the field", 
   f.check_refused("contact_explore", [](auto& x) { x.screen_angle = -1.0; }, "explore.screen_angle");
   f.check_refused("contact_explore", [](auto& x) { x.screen_choices = 0; }, "explore.screen_choices");
   f.check_refused("contact_explore", [](auto& x) { x.screen_choices = x.tries + 1; }, "explore.screen_choices");
+  // Off, the screen compares nothing: fewer tries than its default two choices is no error.
+  auto off = f.config("contact_explore", 30);
+  off.explore.screen = false;
+  off.explore.tries = 1;
+  CHECK_NOTHROW(pipeline::GraspSearch(f.hand, f.object, f.evaluator, off));
 }
 
 TEST_CASE("Explore: resample_missing simulates no valid grasp it does not keep", "[pipeline][explore]") {
@@ -491,7 +496,9 @@ TEST_CASE("mixture_explore: variation arms per component, a small first batch le
   });
   REQUIRE(per_generation.size() >= 2);
   CHECK(per_generation[0].evaluations == 12);  // a smaller generation 0, then batches of 30
-  CHECK(per_generation[1].evaluations == 42);
+  // resample_missing keeps every valid candidate of a round, so a batch may hold a few over its 30.
+  CHECK(per_generation[1].evaluations >= 42);
+  CHECK(per_generation[1].evaluations < 12 + 2 * 30);
   // 3 prior arms, then each of the 4 variations once per component.
   const auto& shares = per_generation[1].arm_shares;
   REQUIRE(shares.size() == 3 + 4 * 3);

@@ -155,14 +155,18 @@ struct ExploreOptions {
   /// times that rate is re-drawn like one in a settled cell (a slot's last draw is taken as it
   /// is). Every simulated failure spends one unit of the budget (protocol 1.3) for nothing: on the
   /// Panda / banana 18% of mixture_explore's valid evaluations to 2,000 failed (docs/results.md).
-  bool screen = false;
-  double screen_ratio = 0.85;
+  /// The default since session 31 (ratio 0.95, two choices): measured to 20,000 evaluations on the
+  /// Panda's banana, bowl and tennis ball and the Allegro's bowl, above or level with the screen
+  /// off on every one, and the only setting that met the Allegro / bowl's robust target
+  /// (docs/results.md "A success screen").
+  bool screen = true;
+  double screen_ratio = 0.95;
   std::size_t screen_neighbours = 10;
   double screen_prior = 0.3;
   double screen_angle = 0.5;
   /// With the screen, the first `screen_choices` candidates of a slot that pass the rules and the
   /// bar are compared and the one estimated likeliest to succeed is simulated (1: the first).
-  std::size_t screen_choices = 1;
+  std::size_t screen_choices = 2;
   /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
   void validate(std::size_t prior_arms = 1) const;
 };
