@@ -88,6 +88,7 @@ void visit_fields(Config& c, F&& f) {
   f(Path{"explore", "screen_prior"}, x.screen_prior);
   f(Path{"explore", "screen_angle"}, x.screen_angle);
   f(Path{"explore", "screen_choices"}, x.screen_choices);
+  f(Path{"explore", "screen_robust_weight"}, x.screen_robust_weight);
   auto& p = c.physics;
   // The preset first: load_run_config applies it before the protocol keys, which override it.
   f(Path{"physics"}, p.physics);

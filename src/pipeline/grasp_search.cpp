@@ -90,6 +90,8 @@ void ExploreOptions::validate(std::size_t prior_arms) const {
   QDGRASP_THROW_UNLESS(screen_choices > 0 && (!screen || screen_choices <= tries),
                        "explore.screen_choices: must be in [1, tries = ", tries, "], got ", screen_choices,
                        " (lower it with explore.tries, or set explore.screen: false)");
+  QDGRASP_THROW_UNLESS(std::isfinite(screen_robust_weight) && screen_robust_weight >= 0.0,
+                       "explore.screen_robust_weight: must be >= 0, got ", screen_robust_weight);
 }
 
 void SearchConfig::validate() const {
@@ -524,6 +526,9 @@ struct GraspSearch::Impl {
     // The success screen (explore.screen; qd/surrogate.hpp): the valid grasps evaluated so far,
     // by base position in cells and orientation (two columns of the rotation: the third follows).
     qd::NeighbourEstimate screen(9, {opt.screen_neighbours, opt.screen_prior});
+    // The same grasps' robust outcomes, for ranking a slot's choices (screen_robust_weight).
+    const bool rank_robust = opt.screen && opt.screen_choices > 1 && opt.screen_robust_weight > 0.0;
+    qd::NeighbourEstimate robust_screen(9, {opt.screen_neighbours, opt.screen_prior});
     const auto features = [&](const Eigen::Isometry3d& pose) {
       Eigen::Matrix<double, 9, 1> f;
       f << pose.translation() / config.cell_size, pose.linear().col(0) / opt.screen_angle,
@@ -540,13 +545,14 @@ struct GraspSearch::Impl {
       qd::Vector child;
       std::size_t parent_cell;
       std::optional<PositionCell> cell;
-      double estimate;
+      double rank;  // its success estimate (plus screen_robust_weight times its robust one)
     };
 
     const auto ask = [&](qd::Matrix& out, std::size_t /*valid_in_last_round*/) {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
       // What the screen knows: every valid grasp evaluated before this round.
       if (opt.screen) screen.refresh();
+      if (rank_robust) robust_screen.refresh();
       // Until a grasp is archived there are no parents: the whole batch is prior samples.
       std::vector<std::size_t> counts(arms, 0);
       if (opt.shares_of_valid) {  // the same shares, among the valid evaluations
@@ -635,7 +641,12 @@ struct GraspSearch::Impl {
                 repeat = true;
                 ++stats.candidates_screened;
               } else if (opt.screen_choices > 1) {
-                if (!choice || estimate > choice->estimate) choice = Choice{child, parent_cell, cell, estimate};
+                double rank = estimate;
+                if (rank_robust) {
+                  rank += opt.screen_robust_weight *
+                          (pose ? robust_screen.probability(features(*pose)) : robust_screen.base_rate());
+                }
+                if (!choice || rank > choice->rank) choice = Choice{child, parent_cell, cell, rank};
                 repeat = ++passed < opt.screen_choices;
               }
             }
@@ -667,6 +678,7 @@ struct GraspSearch::Impl {
       valid_by[o.arm] += r.result.is_valid ? 1 : 0;
       if (r.result.status != eval::Status::InvalidPose) ++tried_in[cell_of(r.grasp.base_pose.translation())];
       if (opt.screen && r.result.is_valid) screen.add(features(r.grasp.base_pose), r.result.success);
+      if (rank_robust && r.result.is_valid) robust_screen.add(features(r.grasp.base_pose), r.result.robust());
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };
 

@@ -329,13 +329,15 @@ TEST_CASE("Explore: the success screen re-draws candidates its neighbours say wi
   // The success rate of the valid evaluations after the first batch (prior samples for both,
   // unscreened: the screen knows nothing yet).
   struct Count {
-    std::size_t valid = 0, successes = 0, screened = 0, records = 0;
+    std::size_t valid = 0, successes = 0, robust = 0, screened = 0, records = 0;
     [[nodiscard]] double rate() const { return double(successes) / double(valid); }
+    [[nodiscard]] double robust_rate() const { return double(robust) / double(valid); }
   };
-  const auto count = [&](bool screen, unsigned threads = 1, std::size_t choices = 1) {
+  const auto count = [&](bool screen, unsigned threads = 1, std::size_t choices = 1, double robust_weight = 0.0) {
     auto c = f.config("contact_explore", 300, threads);
     c.explore.screen = screen;
     c.explore.screen_choices = choices;
+    c.explore.screen_robust_weight = robust_weight;
     pipeline::GraspSearch search(f.hand, mug, mug_evaluator, c);
     Count n;
     const auto stats = search.run({}, [&](std::span<const pipeline::GraspRecord> evaluated) {
@@ -344,6 +346,7 @@ TEST_CASE("Explore: the success screen re-draws candidates its neighbours say wi
         if (r.generation == 0 || !r.result.is_valid) continue;
         ++n.valid;
         n.successes += r.result.success ? 1 : 0;
+        n.robust += r.result.robust() ? 1 : 0;
       }
     });
     n.screened = stats.candidates_screened;
@@ -363,6 +366,11 @@ TEST_CASE("Explore: the success screen re-draws candidates its neighbours say wi
   INFO("with screen_choices 2: " << chosen.rate() << " (" << chosen.screened << " turned away)");
   CHECK(chosen.screened > on.screened);
   CHECK(chosen.rate() > off.rate());
+  // Ranked with the robust estimate beside the success one, more of the chosen are robust.
+  const Count robust_ranked = count(true, 1, 2, 2.0);
+  INFO("robust share: " << chosen.robust_rate() << " ranked by success, " << robust_ranked.robust_rate()
+                        << " with the robust estimate");
+  CHECK(robust_ranked.robust_rate() > chosen.robust_rate());
   const Count two_threads = count(true, 2);  // the screen learns between rounds, not during one
   CHECK(two_threads.screened == on.screened);
   CHECK(two_threads.successes == on.successes);
@@ -377,6 +385,7 @@ TEST_CASE("Explore: a success screen's settings are checked, naming the field", 
   f.check_refused("contact_explore", [](auto& x) { x.screen_angle = -1.0; }, "explore.screen_angle");
   f.check_refused("contact_explore", [](auto& x) { x.screen_choices = 0; }, "explore.screen_choices");
   f.check_refused("contact_explore", [](auto& x) { x.screen_choices = x.tries + 1; }, "explore.screen_choices");
+  f.check_refused("contact_explore", [](auto& x) { x.screen_robust_weight = -0.5; }, "explore.screen_robust_weight");
   // Off, the screen compares nothing: fewer tries than its default two choices is no error.
   auto off = f.config("contact_explore", 30);
   off.explore.screen = false;

@@ -167,6 +167,11 @@ struct ExploreOptions {
   /// With the screen, the first `screen_choices` candidates of a slot that pass the rules and the
   /// bar are compared and the one estimated likeliest to succeed is simulated (1: the first).
   std::size_t screen_choices = 2;
+  /// With screen_choices > 1, the candidates compared are ranked by p(success) +
+  /// `screen_robust_weight` * p(robust), the second estimated from the same neighbours' robust
+  /// outcomes (fitness 2): robust coverage is a target of its own (issue 14), and the bar still
+  /// asks only for success. 0: ranked by success alone.
+  double screen_robust_weight = 0.0;
   /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
   void validate(std::size_t prior_arms = 1) const;
 };

@@ -52,6 +52,7 @@ explore:
   screen_prior: 0.3
   screen_angle: 0.5
   screen_choices: 2
+  screen_robust_weight: 0.5
 physics: default
 protocol:
   time_step: 0.0041666666666666666
