@@ -535,9 +535,9 @@ struct GraspSearch::Impl {
           pose.linear().col(2) / opt.screen_angle;
       return f;
     };
-    // Its estimated success probability (the run's rate where the screen knows nothing yet).
-    const auto success_estimate = [&](const std::optional<Eigen::Isometry3d>& pose) {
-      return pose ? screen.probability(features(*pose)) : screen.base_rate();
+    // A candidate's estimate by `model`, from its features (the run's rate where its pose is unknown).
+    const auto estimate_by = [](const qd::NeighbourEstimate& model, const std::optional<Eigen::Matrix<double, 9, 1>>& f) {
+      return f ? model.probability(*f) : model.base_rate();
     };
     // A slot's best candidate so far among those that passed the rules and the screen's bar
     // (screen_choices).
@@ -636,16 +636,15 @@ struct GraspSearch::Impl {
             // The success screen: below the bar, a candidate is re-drawn; with screen_choices, the
             // first that many above it are compared and the likeliest to succeed is simulated.
             if (!repeat && t + 1 < opt.tries && opt.screen && screen.size() > 0) {
-              const double estimate = success_estimate(pose);
+              std::optional<Eigen::Matrix<double, 9, 1>> f;
+              if (pose) f = features(*pose);
+              const double estimate = estimate_by(screen, f);
               if (estimate < opt.screen_ratio * screen.base_rate()) {
                 repeat = true;
                 ++stats.candidates_screened;
               } else if (opt.screen_choices > 1) {
                 double rank = estimate;
-                if (rank_robust) {
-                  rank += opt.screen_robust_weight *
-                          (pose ? robust_screen.probability(features(*pose)) : robust_screen.base_rate());
-                }
+                if (rank_robust) rank += opt.screen_robust_weight * estimate_by(robust_screen, f);
                 if (!choice || rank > choice->rank) choice = Choice{child, parent_cell, cell, rank};
                 repeat = ++passed < opt.screen_choices;
               }

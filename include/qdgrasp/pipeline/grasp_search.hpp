@@ -156,8 +156,9 @@ struct ExploreOptions {
   /// is). Every simulated failure spends one unit of the budget (protocol 1.3) for nothing: on the
   /// Panda / banana 18% of mixture_explore's valid evaluations to 2,000 failed (docs/results.md).
   /// The default since session 31 (ratio 0.95, two choices): measured to 20,000 evaluations on the
-  /// Panda's banana, bowl and tennis ball and the Allegro's bowl, above or level with the screen
-  /// off on every one, and the only setting that met the Allegro / bowl's robust target
+  /// Panda's banana, bowl and tennis ball (seeds 0-2) and the Allegro's bowl and banana (seed 1),
+  /// never more than 0.02x the best paper run below the screen off at any budget, and meeting
+  /// targets the screen off misses (Allegro / bowl robust, Panda / banana seed 2)
   /// (docs/results.md "A success screen").
   bool screen = true;
   double screen_ratio = 0.95;
