@@ -2,11 +2,13 @@
 // generation loop of every algorithm. The methods by name are in methods.cpp, the cells in cells.cpp.
 #include "qdgrasp/pipeline/grasp_search.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -524,20 +526,27 @@ struct GraspSearch::Impl {
     };
 
     // The success screen (explore.screen; qd/surrogate.hpp): the valid grasps evaluated so far,
-    // by base position in cells and orientation (two columns of the rotation: the third follows).
-    qd::NeighbourEstimate screen(9, {opt.screen_neighbours, opt.screen_prior});
-    // The same grasps' robust outcomes, for ranking a slot's choices (screen_robust_weight).
+    // by base position in cells and orientation (two columns of the rotation: the third follows),
+    // with their success and, for ranking a slot's choices (screen_robust_weight), their robustness.
     const bool rank_robust = opt.screen && opt.screen_choices > 1 && opt.screen_robust_weight > 0.0;
-    qd::NeighbourEstimate robust_screen(9, {opt.screen_neighbours, opt.screen_prior});
+    qd::NeighbourEstimate screen(9, {opt.screen_neighbours, opt.screen_prior, rank_robust ? 2u : 1u});
     const auto features = [&](const Eigen::Isometry3d& pose) {
       Eigen::Matrix<double, 9, 1> f;
       f << pose.translation() / config.cell_size, pose.linear().col(0) / opt.screen_angle,
           pose.linear().col(2) / opt.screen_angle;
       return f;
     };
-    // A candidate's estimate by `model`, from its features (the run's rate where its pose is unknown).
-    const auto estimate_by = [](const qd::NeighbourEstimate& model, const std::optional<Eigen::Matrix<double, 9, 1>>& f) {
-      return f ? model.probability(*f) : model.base_rate();
+    // A candidate's estimates (success, robust when ranked by it), from its features (the run's
+    // rates where its pose is unknown).
+    const auto estimate = [&](const std::optional<Eigen::Matrix<double, 9, 1>>& f) {
+      std::array<double, 2> p{};
+      const std::span<double> out(p.data(), screen.outcomes());
+      if (f) {
+        screen.probabilities(*f, out);
+      } else {
+        for (std::size_t k = 0; k < out.size(); ++k) out[k] = screen.base_rate(k);
+      }
+      return p;
     };
     // A slot's best candidate so far among those that passed the rules and the screen's bar
     // (screen_choices).
@@ -552,7 +561,6 @@ struct GraspSearch::Impl {
       const std::uint64_t first_id = next_id;  // evaluate() numbers the columns from here
       // What the screen knows: every valid grasp evaluated before this round.
       if (opt.screen) screen.refresh();
-      if (rank_robust) robust_screen.refresh();
       // Until a grasp is archived there are no parents: the whole batch is prior samples.
       std::vector<std::size_t> counts(arms, 0);
       if (opt.shares_of_valid) {  // the same shares, among the valid evaluations
@@ -638,13 +646,13 @@ struct GraspSearch::Impl {
             if (!repeat && t + 1 < opt.tries && opt.screen && screen.size() > 0) {
               std::optional<Eigen::Matrix<double, 9, 1>> f;
               if (pose) f = features(*pose);
-              const double estimate = estimate_by(screen, f);
-              if (estimate < opt.screen_ratio * screen.base_rate()) {
+              const auto [success, robust] = estimate(f);
+              if (success < opt.screen_ratio * screen.base_rate()) {
                 repeat = true;
                 ++stats.candidates_screened;
               } else if (opt.screen_choices > 1) {
-                double rank = estimate;
-                if (rank_robust) rank += opt.screen_robust_weight * estimate_by(robust_screen, f);
+                double rank = success;
+                if (rank_robust) rank += opt.screen_robust_weight * robust;
                 if (!choice || rank > choice->rank) choice = Choice{child, parent_cell, cell, rank};
                 repeat = ++passed < opt.screen_choices;
               }
@@ -676,8 +684,13 @@ struct GraspSearch::Impl {
       ++evaluated_by[o.arm];
       valid_by[o.arm] += r.result.is_valid ? 1 : 0;
       if (r.result.status != eval::Status::InvalidPose) ++tried_in[cell_of(r.grasp.base_pose.translation())];
-      if (opt.screen && r.result.is_valid) screen.add(features(r.grasp.base_pose), r.result.success);
-      if (rank_robust && r.result.is_valid) robust_screen.add(features(r.grasp.base_pose), r.result.robust());
+      if (opt.screen && r.result.is_valid) {
+        if (rank_robust) {
+          screen.add(features(r.grasp.base_pose), {r.result.success, r.result.robust()});
+        } else {
+          screen.add(features(r.grasp.base_pose), r.result.success);
+        }
+      }
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };
 

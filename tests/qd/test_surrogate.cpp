@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 
 #include "qdgrasp/qd/rng.hpp"
@@ -50,6 +51,44 @@ TEST_CASE("NeighbourEstimate: separates a region of successes from one of failur
     right += (model.probability(p) > model.base_rate()) == (p.x() > 0.0) ? 1 : 0;
   }
   CHECK(right > 140);
+}
+
+TEST_CASE("NeighbourEstimate: several outcomes per point, each estimated as a model of it alone would",
+          "[surrogate]") {
+  // Success and robustness of the same points: one search answers both, bit for bit what two
+  // single-outcome models over the same points give.
+  qdgrasp::qd::Rng rng(11);
+  NeighbourEstimate both(3, {5, 0.3, 2});
+  NeighbourEstimate success(3, {5, 0.3});
+  NeighbourEstimate robust(3, {5, 0.3});
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3d p(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+    const bool s = p.x() + rng.normal(0.0, 0.5) > 0.0;
+    const bool r = s && p.y() + rng.normal(0.0, 0.5) > 0.0;
+    both.add(p, {s, r});
+    success.add(p, s);
+    robust.add(p, r);
+  }
+  both.refresh();
+  success.refresh();
+  robust.refresh();
+  CHECK(both.outcomes() == 2);
+  CHECK(both.base_rate(0) == success.base_rate());
+  CHECK(both.base_rate(1) == robust.base_rate());
+  CHECK(both.base_rate(1) < both.base_rate(0));
+  std::array<double, 2> p{};
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d q(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+    both.probabilities(q, p);
+    CHECK(p[0] == success.probability(q));
+    CHECK(p[1] == robust.probability(q));
+    CHECK(both.probability(q, 1) == p[1]);
+  }
+  CHECK_THROWS_WITH(both.add(Eigen::Vector3d::Zero(), true), Catch::Contains("1 outcomes for a point, expected 2"));
+  CHECK_THROWS_WITH((void)both.probability(Eigen::Vector3d::Zero(), 2), Catch::Contains("outcome 2 of 2"));
+  std::array<double, 1> one{};
+  CHECK_THROWS_WITH(both.probabilities(Eigen::Vector3d::Zero(), one), Catch::Contains("room for 1"));
+  CHECK_THROWS_WITH(NeighbourEstimate(2, {10, 0.3, 0}), Catch::Contains("outcomes must be > 0"));
 }
 
 TEST_CASE("NeighbourEstimate: bad settings and features of the wrong size are errors", "[surrogate]") {
