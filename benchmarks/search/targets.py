@@ -39,6 +39,14 @@ any search that counts its budget in valid evaluations.
 
   python3 benchmarks/search/targets.py --references ../shared/reference_sets runs/*/
 
+A run may also be given as a curve file (`--save-curves DIR` writes one per run folder read:
+DIR/<folder name>.csv), so that a measurement outlives the run folder it came from (grasps.csv of
+a 20,000-evaluation run is tens of MB; its curve, a few kB): `#` lines carry the run's hand,
+object, method, seed, the size of the S_G it was measured against (checked against --references
+when read back) and its config.yaml; then one row per generation end, valid evaluations, cvg,
+robust cvg, CPU and wall seconds. benchmarks/search/curves/ holds those of the runs in
+docs/results.md since session 32.
+
 Only the standard library.
 """
 import argparse
@@ -56,22 +64,81 @@ GRID_STEP = 500  # "never below ... from 500": the curves are compared every 500
 TIME_BUDGET = 20000
 
 
-def read_config(run_dir):
+CURVE_COLUMNS = ("valid_evaluations", "cvg", "robust_cvg", "cpu_seconds", "wall_seconds")
+
+
+def is_curve_file(run):
+    return os.path.isfile(run) and run.endswith(".csv")
+
+
+def config_of(lines, where):
     """hand, object, method, seed from config.yaml's top-level lines (no YAML library needed:
     qdgrasp writes them as `key: value`)."""
     out = {}
-    path = os.path.join(run_dir, "config.yaml")
-    if not os.path.isfile(path):
-        raise SystemExit("%s: not a run folder (no config.yaml)" % run_dir)
-    with open(path) as f:
-        for line in f:
-            m = re.match(r"^(hand|object|method|seed): *(.*)$", line.rstrip("\n"))
-            if m:
-                out[m.group(1)] = m.group(2).strip().strip('"')
+    for line in lines:
+        m = re.match(r"^(hand|object|method|seed): *(.*)$", line.rstrip("\n"))
+        if m:
+            out[m.group(1)] = m.group(2).strip().strip('"')
     missing = [k for k in ("hand", "object", "method", "seed") if k not in out]
     if missing:
-        raise SystemExit("%s/config.yaml: no top-level %s" % (run_dir, ", ".join(missing)))
+        raise SystemExit("%s: no top-level %s" % (where, ", ".join(missing)))
     return out
+
+
+def config_lines(run):
+    """config.yaml's lines, of a run folder or as kept in a curve file's `# config: ` lines."""
+    if is_curve_file(run):
+        with open(run) as f:
+            return [line[len("# config: "):] for line in f if line.startswith("# config: ")]
+    path = os.path.join(run, "config.yaml")
+    if not os.path.isfile(path):
+        raise SystemExit("%s: not a run folder (no config.yaml) nor a curve file (*.csv)" % run)
+    with open(path) as f:
+        return f.readlines()
+
+
+def read_config(run):
+    return config_of(config_lines(run), run if is_curve_file(run) else os.path.join(run, "config.yaml"))
+
+
+def run_name(run):
+    name = os.path.basename(os.path.normpath(run))
+    return name[:-len(".csv")] if is_curve_file(run) else name
+
+
+def save_curve(path, run, curve, reference_size):
+    with open(path, "w") as f:
+        f.write("# a run's coverage curve (benchmarks/search/targets.py --save-curves), from %s\n" % run_name(run))
+        f.write("# reference_positions: %d\n" % reference_size)
+        for line in config_lines(run):
+            f.write("# config: " + line.rstrip("\n") + "\n")
+        f.write(",".join(CURVE_COLUMNS) + "\n")
+        for row in curve:
+            f.write("%d,%.6f,%.6f,%.3f,%.3f\n" % row)
+
+
+def read_curve_file(path, reference_size):
+    """A curve file's rows; refused when it was measured against another S_G than --references'."""
+    rows, size = [], None
+    with open(path) as f:
+        for number, line in enumerate(f, 1):
+            if line.startswith("# reference_positions: "):
+                size = int(line.split(":")[1])
+            elif line.startswith("#") or line.startswith(CURVE_COLUMNS[0]) or not line.strip():
+                continue
+            else:
+                fields = line.strip().split(",")
+                if len(fields) != len(CURVE_COLUMNS):
+                    raise SystemExit("%s:%d: %d fields, a curve row has %d (%s)"
+                                     % (path, number, len(fields), len(CURVE_COLUMNS), ",".join(CURVE_COLUMNS)))
+                try:
+                    rows.append((int(fields[0]),) + tuple(float(v) for v in fields[1:]))
+                except ValueError:
+                    raise SystemExit("%s:%d: not a number in %r" % (path, number, line.strip()))
+    if size != reference_size:
+        raise SystemExit("%s: measured against an S_G of %s positions, --references has %d"
+                         % (path, size, reference_size))
+    return rows
 
 
 def read_reference(path):
@@ -82,7 +149,9 @@ def read_reference(path):
 
 def read_curves(run_dir, keys, robust_keys):
     """[(valid evaluations, cvg, robust cvg, cpu s, wall s)] at every generation end, from
-    compare_runs' readers of grasps.csv and stats.csv."""
+    compare_runs' readers of grasps.csv and stats.csv (or a curve file's rows)."""
+    if is_curve_file(run_dir):
+        return read_curve_file(run_dir, len(keys))
     by_generation = {}
     for generation, _, k, robust in compare_runs.read_successes(run_dir):
         cells, robust_cells = by_generation.setdefault(generation, (set(), set()))
@@ -206,19 +275,26 @@ def budget_labels(budgets):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("runs", nargs="+", help="run folders (paper methods and explore methods)")
+    ap.add_argument("runs", nargs="+", help="run folders or curve files (paper methods and explore methods)")
     ap.add_argument("--references", required=True, help="folder of S_G CSVs: <hand>/<object>.csv")
+    ap.add_argument("--save-curves", metavar="DIR", help="write each run folder's curve to DIR/<folder name>.csv")
     args = ap.parse_args()
+    if args.save_curves:
+        os.makedirs(args.save_curves, exist_ok=True)
 
     groups, methods, pairs = {}, {}, {}
     for run in args.runs:
         config = read_config(run)
         methods[run] = config["method"]
         if config["method"] not in METHODS:
-            raise SystemExit("%s/config.yaml: method %r is not one of the paper suite's" % (run, config["method"]))
+            raise SystemExit("%s: method %r is not one of the paper suite's"
+                             % (run if is_curve_file(run) else os.path.join(run, "config.yaml"), config["method"]))
         key = (config["hand"], config["object"], config["seed"])
         kind = "explore" if config["method"].endswith("_explore") else "paper"
-        groups.setdefault(key, {"explore": {}, "paper": {}})[kind][os.path.basename(os.path.normpath(run))] = run
+        name = run_name(run)
+        if name in groups.get(key, {}).get(kind, {}):
+            raise SystemExit("%s: a second run named %s for %s" % (run, name, "/".join(key)))
+        groups.setdefault(key, {"explore": {}, "paper": {}})[kind][name] = run
 
     print("| hand | object | seed | explore run | paper runs | cvg ratio at %s | min ratio from 500 (at) | "
           "robust ratio at 2k / 5k / 20k | sooner (CPU, wall; to whose 20k cvg) |"
@@ -228,17 +304,22 @@ def main():
     verdicts = {"1.3x at 2k / 5k / 20k": [], "never below from 500": [], "robust gain >= cvg gain": [],
                 "2x sooner": []}
     for (hand, obj, seed), runs in sorted(groups.items()):
-        if not runs["explore"] or not runs["paper"]:
-            print("| %s | %s | %s | %s | %s | (no %s run to compare with) | | | |"
-                  % (hand, obj, seed, ", ".join(sorted(runs["explore"])) or "-", ", ".join(sorted(runs["paper"])) or "-",
-                     "paper" if not runs["paper"] else "explore"))
-            continue
         reference = os.path.join(args.references, hand, obj + ".csv")
         if not os.path.exists(reference):
             raise SystemExit("--references: no S_G for %s / %s (%s)" % (hand, obj, reference))
         keys, robust_keys = read_reference(reference)
         explore = {n: read_curves(d, keys, robust_keys) for n, d in runs["explore"].items()}
         paper = {n: read_curves(d, keys, robust_keys) for n, d in runs["paper"].items()}
+        if args.save_curves:
+            for kind, named in (("explore", explore), ("paper", paper)):
+                for n, curve in named.items():
+                    if not is_curve_file(runs[kind][n]):
+                        save_curve(os.path.join(args.save_curves, n + ".csv"), runs[kind][n], curve, len(keys))
+        if not explore or not paper:
+            print("| %s | %s | %s | %s | %s | (no %s run to compare with) | | | |"
+                  % (hand, obj, seed, ", ".join(sorted(explore)) or "-", ", ".join(sorted(paper)) or "-",
+                     "paper" if not paper else "explore"))
+            continue
         for kind, named in (("explore", explore), ("paper", paper)):
             for n, curve in named.items():
                 pairs.setdefault((hand, obj), {}).setdefault((kind, methods[runs[kind][n]]), {})[seed] = curve

@@ -173,6 +173,39 @@ class Targets(unittest.TestCase):
         rc, out, err = run_script(self.root, runs[0], runs[3])
         self.assertNotIn("Over seeds", out)
 
+    def test_curve_files_stand_for_their_runs(self):
+        # --save-curves writes each run's curve; read back, the curves print the same tables.
+        paper = write_run(self.root, "paper", "antipodal_rand", linear_run(4, 500, 20000, lambda i: 2))
+        explore = write_run(self.root, "explore", "mixture_explore",
+                            linear_run(6, 500, 20000, lambda i: 2 if i % 3 else 1, cpu_per_evaluation=0.5))
+        saved = os.path.join(self.root, "curves")
+        rc, out, err = run_script(self.root, paper, explore, "--save-curves", saved)
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(sorted(os.listdir(saved)), ["explore.csv", "paper.csv"])
+        files = [os.path.join(saved, n) for n in ("paper.csv", "explore.csv")]
+        rc, again, err = run_script(self.root, *files)
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(again, out)
+        self.assertIn("| panda_2f | banana | 0 | explore | paper | 1.50x / 1.50x / 1.50x / 1.50x / 1.50x / 1.50x |", again)
+        # A curve and a run folder of the same name in one group: refused, not silently merged.
+        rc, _, err = run_script(self.root, paper, files[0])
+        self.assertNotEqual(rc, 0)
+        self.assertIn("a second run named paper", err)
+        # Measured against another S_G, or a row cut short: refused, naming the file.
+        with open(files[0]) as f:
+            text = f.read()
+        other = os.path.join(self.root, "other.csv")
+        with open(other, "w") as f:
+            f.write(text.replace("# reference_positions: 400", "# reference_positions: 399"))
+        rc, _, err = run_script(self.root, other, files[1])
+        self.assertNotEqual(rc, 0)
+        self.assertIn("other.csv: measured against an S_G of 399 positions, --references has 400", err)
+        with open(other, "w") as f:
+            f.write(text + "20500,0.5\n")
+        rc, _, err = run_script(self.root, other, files[1])
+        self.assertNotEqual(rc, 0)
+        self.assertIn("other.csv:%d: 2 fields, a curve row has 5" % (text.count("\n") + 1), err)
+
     def test_bad_input_names_the_folder(self):
         rc, _, err = run_script(self.root, os.path.join(self.root, "nothing"))
         self.assertNotEqual(rc, 0)
