@@ -171,8 +171,13 @@ struct ExploreOptions {
   /// With screen_choices > 1, the candidates compared are ranked by p(success) +
   /// `screen_robust_weight` * p(robust), the second estimated from the same neighbours' robust
   /// outcomes (fitness 2): robust coverage is a target of its own (issue 14), and the bar still
-  /// asks only for success. 0: ranked by success alone.
-  double screen_robust_weight = 0.0;
+  /// asks only for success. 0: ranked by success alone (as up to session 31). The default since
+  /// session 32, 0.3: on the Panda's nine cells (banana, bowl, tennis ball, seeds 0-2, to 20,000)
+  /// every target met, where ranking by success alone missed two (banana seed 0 at 500 by a hair,
+  /// bowl seed 2's robust target), at up to 0.11x the best paper run less coverage past 2,000 on
+  /// the banana and the bowl; 1 costs the banana its 1.3x target (docs/results.md "A success
+  /// screen").
+  double screen_robust_weight = 0.3;
   /// `prior_arms`: the prior-sample arms (1, or a mixture's components).
   void validate(std::size_t prior_arms = 1) const;
 };
