@@ -111,7 +111,11 @@ def save_curve(path, run, curve, reference_size):
         f.write("# a run's coverage curve (benchmarks/search/targets.py --save-curves), from %s\n" % run_name(run))
         f.write("# reference_positions: %d\n" % reference_size)
         for line in config_lines(run):
-            f.write("# config: " + line.rstrip("\n") + "\n")
+            # A machine's absolute paths (assets: /home/...) say nothing on another machine: kept
+            # as their last component only.
+            line = re.sub(r"^(\s*[\w.]+: *)(/\S*)$", lambda m: m.group(1) + "<path>/" + os.path.basename(m.group(2)),
+                          line.rstrip("\n"))
+            f.write("# config: " + line + "\n")
         f.write(",".join(CURVE_COLUMNS) + "\n")
         for row in curve:
             f.write("%d,%.6f,%.6f,%.3f,%.3f\n" % row)

@@ -8,7 +8,6 @@
 #include <cstring>
 #include <limits>
 #include <optional>
-#include <span>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -529,23 +528,18 @@ struct GraspSearch::Impl {
     // by base position in cells and orientation (two columns of the rotation: the third follows),
     // with their success and, for ranking a slot's choices (screen_robust_weight), their robustness.
     const bool rank_robust = opt.screen && opt.screen_choices > 1 && opt.screen_robust_weight > 0.0;
-    qd::NeighbourEstimate screen(9, {opt.screen_neighbours, opt.screen_prior, rank_robust ? 2u : 1u});
+    qd::NeighbourEstimate screen(9, {opt.screen_neighbours, opt.screen_prior, /*outcomes=*/2});
     const auto features = [&](const Eigen::Isometry3d& pose) {
       Eigen::Matrix<double, 9, 1> f;
       f << pose.translation() / config.cell_size, pose.linear().col(0) / opt.screen_angle,
           pose.linear().col(2) / opt.screen_angle;
       return f;
     };
-    // A candidate's estimates (success, robust when ranked by it), from its features (the run's
-    // rates where its pose is unknown).
-    const auto estimate = [&](const std::optional<Eigen::Matrix<double, 9, 1>>& f) {
-      std::array<double, 2> p{};
-      const std::span<double> out(p.data(), screen.outcomes());
-      if (f) {
-        screen.probabilities(*f, out);
-      } else {
-        for (std::size_t k = 0; k < out.size(); ++k) out[k] = screen.base_rate(k);
-      }
+    // A candidate's estimates (success, robust), one neighbour search for both (the run's rates
+    // where its pose is unknown).
+    const auto estimate = [&](const std::optional<Eigen::Isometry3d>& pose) {
+      std::array<double, 2> p{screen.base_rate(0), screen.base_rate(1)};
+      if (pose) screen.probabilities(features(*pose), p);
       return p;
     };
     // A slot's best candidate so far among those that passed the rules and the screen's bar
@@ -644,9 +638,7 @@ struct GraspSearch::Impl {
             // The success screen: below the bar, a candidate is re-drawn; with screen_choices, the
             // first that many above it are compared and the likeliest to succeed is simulated.
             if (!repeat && t + 1 < opt.tries && opt.screen && screen.size() > 0) {
-              std::optional<Eigen::Matrix<double, 9, 1>> f;
-              if (pose) f = features(*pose);
-              const auto [success, robust] = estimate(f);
+              const auto [success, robust] = estimate(pose);
               if (success < opt.screen_ratio * screen.base_rate()) {
                 repeat = true;
                 ++stats.candidates_screened;
@@ -684,13 +676,7 @@ struct GraspSearch::Impl {
       ++evaluated_by[o.arm];
       valid_by[o.arm] += r.result.is_valid ? 1 : 0;
       if (r.result.status != eval::Status::InvalidPose) ++tried_in[cell_of(r.grasp.base_pose.translation())];
-      if (opt.screen && r.result.is_valid) {
-        if (rank_robust) {
-          screen.add(features(r.grasp.base_pose), {r.result.success, r.result.robust()});
-        } else {
-          screen.add(features(r.grasp.base_pose), r.result.success);
-        }
-      }
+      if (opt.screen && r.result.is_valid) screen.add(features(r.grasp.base_pose), {r.result.success, r.result.robust()});
       if (!r.result.is_valid && o.parent_cell != kNoParent) curiosity.credit(o.parent_cell, false);
     };
 

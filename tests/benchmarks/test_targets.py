@@ -32,7 +32,8 @@ def write_run(root, name, method, generations, seed=0):
     d = os.path.join(root, name)
     os.makedirs(d)
     with open(os.path.join(d, "config.yaml"), "w") as f:
-        f.write("qdgrasp_version: 0.1.0\nhand: panda_2f\nobject: banana\nmethod: %s\nseed: %d\n" % (method, seed))
+        f.write("qdgrasp_version: 0.1.0\nhand: panda_2f\nobject: banana\nmethod: %s\nseed: %d\nassets: %s\n"
+                % (method, seed, os.path.join(root, "assets")))
     with open(os.path.join(d, "stats.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["generation", "evaluations", "wall_seconds", "cpu_seconds", "coverage"])
@@ -183,6 +184,10 @@ class Targets(unittest.TestCase):
         self.assertEqual(rc, 0, err)
         self.assertEqual(sorted(os.listdir(saved)), ["explore.csv", "paper.csv"])
         files = [os.path.join(saved, n) for n in ("paper.csv", "explore.csv")]
+        with open(files[0]) as f:
+            text = f.read()
+        self.assertIn("# config: assets: <path>/assets\n", text)  # no machine path kept
+        self.assertNotIn(self.root, text)
         rc, again, err = run_script(self.root, *files)
         self.assertEqual(rc, 0, err)
         self.assertEqual(again, out)
