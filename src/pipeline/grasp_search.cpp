@@ -527,7 +527,6 @@ struct GraspSearch::Impl {
     // The success screen (explore.screen; qd/surrogate.hpp): the valid grasps evaluated so far,
     // by base position in cells and orientation (two columns of the rotation: the third follows),
     // with their success and, for ranking a slot's choices (screen_robust_weight), their robustness.
-    const bool rank_robust = opt.screen && opt.screen_choices > 1 && opt.screen_robust_weight > 0.0;
     qd::NeighbourEstimate screen(9, {opt.screen_neighbours, opt.screen_prior, /*outcomes=*/2});
     const auto features = [&](const Eigen::Isometry3d& pose) {
       Eigen::Matrix<double, 9, 1> f;
@@ -643,8 +642,8 @@ struct GraspSearch::Impl {
                 repeat = true;
                 ++stats.candidates_screened;
               } else if (opt.screen_choices > 1) {
-                double rank = success;
-                if (rank_robust) rank += opt.screen_robust_weight * robust;
+                // With screen_robust_weight 0 this is the success estimate itself (x + 0 == x).
+                const double rank = success + opt.screen_robust_weight * robust;
                 if (!choice || rank > choice->rank) choice = Choice{child, parent_cell, cell, rank};
                 repeat = ++passed < opt.screen_choices;
               }
