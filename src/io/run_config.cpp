@@ -5,6 +5,7 @@
 #include "qdgrasp/io/run_config.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 #include <yaml-cpp/yaml.h>
 
@@ -312,9 +313,36 @@ void check_unknown(const YAML::Node& node, const std::string& prefix, const std:
   }
 }
 
+// yaml-cpp 0.7's emitter writes a string holding a carriage return as a plain scalar, which reads
+// back without it (found by tests/fuzz/fuzz_run_config.cpp): config.yaml would then name another
+// run than the one asked for. No hand, object, path or name needs a control character, so every
+// string field refuses them.
+struct PrintableStrings {
+  static void check(const std::string& key, const std::string& v) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const auto c = static_cast<unsigned char>(v[i]);
+      if (c < 0x20 || c == 0x7f) {
+        char code[8];
+        std::snprintf(code, sizeof code, "U+%04X", unsigned(c));
+        throw InvalidArgument(key + ": must not hold a control character, got " + code + " at byte " +
+                              std::to_string(i));
+      }
+    }
+  }
+  void operator()(const Path& path, const std::string& v) const { check(dotted(path), v); }
+  void operator()(const Path& path, const std::vector<eval::ShakeSpec>& shakes) const {
+    for (std::size_t i = 0; i < shakes.size(); ++i)
+      check(dotted(path) + "[" + std::to_string(i) + "].name", shakes[i].name);
+  }
+  template <typename T>
+  void operator()(const Path&, const T&) const {}
+  void operator()(const Path&, const double&, const double&) const {}
+};
+
 }  // namespace
 
 void RunConfig::validate() const {
+  visit_fields(*this, PrintableStrings{});
   search.validate();
   physics.validate();
   {

@@ -47,7 +47,7 @@ for target in run_config tables mesh object urdf hdf5; do
   if ! "$build/tests/fuzz/qdgrasp_fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=16384 \
        -max_len=262144 -artifact_prefix="$artifacts/" -print_final_stats=1 "$corpus" 2>"$build/fuzz_$target.log"; then
     echo "qdgrasp_fuzz_$target: FOUND a failing input (in $artifacts/):"
-    grep -E "ERROR|SUMMARY|uncaught|Test unit written" "$build/fuzz_$target.log" | head -20
+    grep -E "ERROR|SUMMARY|uncaught|terminate called|round trip differs|reader process:|empty message|Test unit written" "$build/fuzz_$target.log" | head -20
     status=1
   fi
   grep -E "stat::number_of_executed_units|cov: " "$build/fuzz_$target.log" | tail -2

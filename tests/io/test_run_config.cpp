@@ -108,6 +108,10 @@ TEST_CASE("Bad configuration files are errors naming the file and the key", "[io
   fails("? [budget]\n: 10\n", "is not a plain name");
   fails("budget: 1000000000000000000\n", "budget: must be in [1, 1000000000]");
   fails("threads: 100000\n", "threads: must be at most 1024");
+  // yaml-cpp writes a carriage return raw, so config.yaml would read back another object (found
+  // by the fuzzer, tests/fuzz/regressions/run_config): control characters are refused.
+  fails("object: \"z\\x0d\"\n", "object: must not hold a control character, got U+000D at byte 1");
+  fails("protocol:\n  shakes:\n    - {name: \"a\\tb\"}\n", "protocol.shakes[0].name: must not hold a control character");
 }
 
 TEST_CASE("Aliases that would expand exponentially are unknown keys, not a memory blow-up", "[io][config]") {
